@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.22)
+project(aeroblocks VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# Every dependency comes from a Debian package (scripts/setup installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(muparser REQUIRED)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark QUIET)
+find_package(pagmo QUIET)
+find_package(Qt6 QUIET COMPONENTS Gui Svg)
+
+# Where the shipped data (diagrams/data/bact.json) lives, for "reference": "bact".
+set(AEROBLOCKS_DATA_DIR "${CMAKE_SOURCE_DIR}/diagrams/data")
+
+enable_testing()
+add_subdirectory(runtime)
+add_subdirectory(cfd)
+add_subdirectory(blocks)
+add_subdirectory(plot)
+add_subdirectory(editor-cli)
+add_subdirectory(tests)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# Google Benchmarks (see docs/performance.md).

@@ -1,0 +1,1 @@
+# The aeroblocks command (added with the simulator).

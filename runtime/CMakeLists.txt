@@ -1,0 +1,9 @@
+# The runtime: core types, diagram compiler, solvers and simulator. Knows no block type.
+file(GLOB_RECURSE AEROBLOCKS_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(aeroblocks_runtime STATIC ${AEROBLOCKS_RUNTIME_SOURCES})
+target_include_directories(aeroblocks_runtime PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(aeroblocks_runtime PUBLIC AEROBLOCKS_DATA_DIR="${AEROBLOCKS_DATA_DIR}")
+target_link_libraries(aeroblocks_runtime PUBLIC
+  Eigen3::Eigen nlohmann_json::nlohmann_json muparser::muparser Threads::Threads
+  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::sunlinsoldense_shared)

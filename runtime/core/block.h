@@ -1,0 +1,160 @@
+// The Block: the unit every diagram is made of.
+//
+// A block declares, once, in its constructor: its input and output ports (names, widths),
+// which outputs depend directly on which inputs (feedthrough), its continuous and discrete
+// state sizes with initial values, its zero-crossing surfaces and modes, and its sample
+// time. Its methods then read and write views into flat arrays owned by the simulator; they
+// must not allocate (the simulation loop is allocation-free after initialization).
+//
+// Call contract (see docs/semantics.md for the whole timing contract):
+//   outputs()         any time the simulator needs this block's outputs: at every solver
+//                     evaluation for continuous blocks, at their hits for discrete ones.
+//                     When !ctx.integrating (initialization, sample hits, after events) a
+//                     block with modes may set them from its inputs; while integrating,
+//                     modes are frozen so the right-hand side stays smooth.
+//   derivatives()     continuous blocks with states: xdot = f(t, x, u, modes).
+//   discrete_update() at this block's hits, after every due block's outputs are computed
+//                     from the state before the hit: write the next discrete state into
+//                     xd_next (never in place). All due updates are applied together.
+//   commit_discrete_update()  after the next states are applied: blocks with internal
+//                     state that is not a vector of doubles (a CFD flow field) swap it in.
+//   zero_crossings()  continuous blocks: g(t, x, u); a sign change of g[i] is an event,
+//                     located by root finding.
+//   on_zero_crossing() at a located event: directions[i] is +1 (g rose through 0), -1 (fell)
+//                     or 0 (no crossing); the block switches its modes.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "runtime/core/sample_time.h"
+
+namespace aeroblocks {
+
+inline constexpr int kInheritWidth = -1;  // an input that takes its driver's width
+
+// What one output depends on directly (algebraically) within the same instant.
+enum class Feedthrough { kNone, kAll };
+
+struct InputPortDecl {
+  std::string name;
+  int width = kInheritWidth;
+};
+
+struct OutputPortDecl {
+  std::string name;
+  int width = 1;
+  std::vector<int> feedthrough;  // indices of the inputs this output reads directly
+};
+
+// A read view of one block's slice of the simulation state at one instant.
+struct BlockContext {
+  double t = 0.0;
+  const double* const* u = nullptr;  // one pointer per input port
+  const int* u_width = nullptr;
+  const double* x = nullptr;   // continuous state slice
+  int nx = 0;
+  const double* xd = nullptr;  // discrete state slice (the state before the hit)
+  int nxd = 0;
+  int* mode = nullptr;         // writable only when !integrating
+  int nmode = 0;
+  bool integrating = false;
+
+  std::span<const double> input(int port) const {
+    return {u[port], static_cast<std::size_t>(u_width[port])};
+  }
+  double input_scalar(int port) const { return u[port][0]; }
+  std::span<const double> continuous_state() const { return {x, static_cast<std::size_t>(nx)}; }
+  std::span<const double> discrete_state() const { return {xd, static_cast<std::size_t>(nxd)}; }
+  std::span<int> modes() const { return {mode, static_cast<std::size_t>(nmode)}; }
+};
+
+// A write view of one block's output ports.
+struct BlockOutputs {
+  double* const* y = nullptr;
+  const int* y_width = nullptr;
+
+  std::span<double> operator[](int port) const {
+    return {y[port], static_cast<std::size_t>(y_width[port])};
+  }
+};
+
+class Block {
+ public:
+  virtual ~Block() = default;
+  Block(const Block&) = delete;
+  Block& operator=(const Block&) = delete;
+
+  // --- Evaluation (see the call contract above) ---
+  virtual void outputs(const BlockContext& ctx, const BlockOutputs& y) const = 0;
+  virtual void derivatives(const BlockContext& ctx, std::span<double> xdot) const {}
+  virtual void discrete_update(const BlockContext& ctx, std::span<double> xd_next) {}
+  virtual void commit_discrete_update() {}
+  virtual void zero_crossings(const BlockContext& ctx, std::span<double> g) const {}
+  virtual void on_zero_crossing(const BlockContext& ctx, std::span<const int> directions,
+                                std::span<int> modes) const {}
+
+  // --- Life cycle ---
+  // After widths are resolved: a block with kInheritWidth inputs sizes its outputs and
+  // states here (set_output_width, declare_*_state). Default: outputs keep their widths.
+  virtual void on_input_widths(std::span<const int> widths) {}
+  // Once before the run, after compilation: acquire heavy resources (grids, sockets).
+  virtual void initialize() {}
+  // Initial state; the default copies the values given to declare_*_state.
+  virtual void initial_state(std::span<double> x0, std::span<double> xd0,
+                             std::span<int> modes0) const;
+  // Once after the run (also after a failed run).
+  virtual void finish() {}
+
+  // --- Optional properties the simulator and analyses use ---
+  // True if, with modes frozen, outputs and derivatives are affine in (x, u) with constant
+  // coefficients and do not depend on t. Lets the exact piecewise-LTI stepper and the
+  // linearizer treat the block without finite-difference doubts.
+  virtual bool is_linear_time_invariant() const { return false; }
+
+  // --- Declarations, read by the compiler ---
+  const std::string& type() const { return type_; }
+  const std::vector<InputPortDecl>& inputs() const { return inputs_; }
+  const std::vector<OutputPortDecl>& outputs_decl() const { return outputs_; }
+  int num_continuous_states() const { return static_cast<int>(x0_.size()); }
+  int num_discrete_states() const { return static_cast<int>(xd0_.size()); }
+  int num_zero_crossings() const { return num_zero_crossings_; }
+  int num_modes() const { return static_cast<int>(modes0_.size()); }
+  const SampleTime& sample_time() const { return sample_time_; }
+  int input_index(const std::string& name) const;   // -1 if absent
+  int output_index(const std::string& name) const;  // -1 if absent
+  bool output_depends_on(int output, int input) const;
+
+  // The compiler resolves inherited widths and converts a stateless block to a sampled
+  // one; these are its only writes into a block's declarations.
+  void resolve_input_width(int port, int width) { inputs_[port].width = width; }
+  void override_sample_time(const SampleTime& st) { sample_time_ = st; }
+
+ protected:
+  explicit Block(std::string type) : type_(std::move(type)) {}
+
+  int declare_input(std::string name, int width = kInheritWidth);
+  int declare_output(std::string name, int width, Feedthrough feedthrough);
+  int declare_output(std::string name, int width, std::vector<int> feedthrough_inputs);
+  void set_output_width(int port, int width) { outputs_[port].width = width; }
+  void declare_continuous_state(std::vector<double> x0) { x0_ = std::move(x0); }
+  void declare_discrete_state(std::vector<double> xd0) { xd0_ = std::move(xd0); }
+  void declare_zero_crossings(int n) { num_zero_crossings_ = n; }
+  void declare_modes(std::vector<int> modes0) { modes0_ = std::move(modes0); }
+  void declare_sample_time(const SampleTime& st) { sample_time_ = st; }
+
+ private:
+  std::string type_;
+  std::vector<InputPortDecl> inputs_;
+  std::vector<OutputPortDecl> outputs_;
+  std::vector<double> x0_;
+  std::vector<double> xd0_;
+  std::vector<int> modes0_;
+  int num_zero_crossings_ = 0;
+  SampleTime sample_time_ = SampleTime::inherited();
+};
+
+}  // namespace aeroblocks

@@ -1,0 +1,51 @@
+#include "runtime/core/registry.h"
+
+#include <stdexcept>
+
+namespace aeroblocks {
+
+BlockRegistry& BlockRegistry::global() {
+  static BlockRegistry registry;
+  return registry;
+}
+
+void BlockRegistry::add(BlockSchema schema, BlockFactory factory) {
+  const std::string type = schema.type;
+  if (entries_.count(type)) throw std::logic_error("block type registered twice: " + type);
+  entries_.emplace(type, Entry{std::move(schema), std::move(factory)});
+}
+
+const BlockRegistry::Entry* BlockRegistry::find(const std::string& type) const {
+  auto it = entries_.find(type);
+  return it == entries_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> BlockRegistry::types() const {
+  std::vector<std::string> out;
+  for (const auto& [type, entry] : entries_) out.push_back(type);
+  return out;
+}
+
+}  // namespace aeroblocks
+
+namespace aeroblocks {
+
+std::unique_ptr<Block> instantiate_block(const std::string& type, const nlohmann::json& params,
+                                         const ParamEnvironment& env, const std::string& id,
+                                         const std::optional<SampleTime>& sample_time) {
+  const auto& registry = BlockRegistry::global();
+  const auto* entry = registry.find(type);
+  if (!entry) {
+    throw InputError(ErrorLocation{env.file, id, "type"},
+                     "unknown block type '" + type + "'" + did_you_mean(type, registry.types()) +
+                         "; `aeroblocks blocks` lists them");
+  }
+  Params validated(entry->schema.params, params, env, id);
+  auto block = entry->factory(BlockConfig{validated, id, sample_time});
+  if (block->type() != type) {
+    throw std::logic_error("factory of '" + type + "' built a '" + block->type() + "'");
+  }
+  return block;
+}
+
+}  // namespace aeroblocks

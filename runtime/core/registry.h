@@ -1,0 +1,89 @@
+// The block registry: type name -> schema (documentation and parameter declarations) and
+// factory. Blocks register themselves with AEROBLOCKS_REGISTER_BLOCK in their own source
+// file; the runtime never names a concrete block type.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "runtime/core/block.h"
+#include "runtime/core/params.h"
+
+namespace aeroblocks {
+
+struct PortDoc {
+  std::string name;
+  std::string doc;    // meaning, units, and the width rule in words ("2: h, theta")
+};
+
+struct BlockSchema {
+  std::string type;        // "family.name", e.g. "math.gain"
+  std::string summary;     // one line
+  std::string description; // a paragraph: equations, conventions
+  std::vector<ParamDecl> params;
+  std::vector<PortDoc> inputs;   // a name ending in "*" documents numbered ports (u1, u2, ...)
+  std::vector<PortDoc> outputs;
+  std::string sample_time;       // behaviour in words ("continuous", "discrete: needs sample_time")
+  nlohmann::json example_params = nlohmann::json::object();  // a valid set, for describe/tests
+};
+
+// Everything a factory gets: validated parameters, the block id, and the diagram's
+// sample_time for this block if it gave one.
+struct BlockConfig {
+  const Params& params;
+  std::string id;
+  std::optional<SampleTime> sample_time;
+};
+
+using BlockFactory = std::function<std::unique_ptr<Block>(const BlockConfig&)>;
+
+class BlockRegistry {
+ public:
+  struct Entry {
+    BlockSchema schema;
+    BlockFactory factory;
+  };
+
+  static BlockRegistry& global();
+
+  void add(BlockSchema schema, BlockFactory factory);
+  const Entry* find(const std::string& type) const;
+  std::vector<std::string> types() const;
+
+ private:
+  std::map<std::string, Entry> entries_;
+};
+
+namespace detail {
+struct BlockRegistrar {
+  BlockRegistrar(BlockSchema (*schema)(), BlockFactory factory) {
+    BlockRegistry::global().add(schema(), std::move(factory));
+  }
+};
+}  // namespace detail
+
+// In a block's .cc file: AEROBLOCKS_REGISTER_BLOCK(Gain) for a class with
+// `static BlockSchema schema();` and a constructor `Gain(const BlockConfig&)`.
+#define AEROBLOCKS_REGISTER_BLOCK(Class)                                         \
+  static const ::aeroblocks::detail::BlockRegistrar aeroblocks_registrar_##Class( \
+      &Class::schema, [](const ::aeroblocks::BlockConfig& config) {               \
+        return std::unique_ptr<::aeroblocks::Block>(new Class(config));           \
+      })
+
+}  // namespace aeroblocks
+
+namespace aeroblocks {
+
+// Validates `params` against the type's declarations and builds the block. Throws
+// InputError (unknown type with suggestions, bad parameter) naming file, block and field.
+std::unique_ptr<Block> instantiate_block(const std::string& type, const nlohmann::json& params,
+                                         const ParamEnvironment& env, const std::string& id,
+                                         const std::optional<SampleTime>& sample_time = std::nullopt);
+
+}  // namespace aeroblocks

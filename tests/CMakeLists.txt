@@ -1,0 +1,23 @@
+# Tests: one folder per area, each with its own CMakeLists.txt (picked up here).
+include(GoogleTest)
+add_library(aeroblocks_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/block_harness.cc)
+target_link_libraries(aeroblocks_test_support PUBLIC aeroblocks_runtime GTest::gtest)
+
+# aeroblocks_add_test(NAME sources... [LIBS libs...] [LABELS labels...])
+function(aeroblocks_add_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE aeroblocks_blocks aeroblocks_test_support GTest::gtest_main ${ARG_LIBS})
+  set(labels ${ARG_LABELS})
+  if(NOT labels)
+    set(labels default)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${test_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
