@@ -1,1 +1,7 @@
-# Google Benchmarks (see docs/performance.md).
+# Google Benchmarks (figures in docs/performance.md). One subfolder per area.
+file(GLOB bench_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${bench_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
