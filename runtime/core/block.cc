@@ -11,6 +11,18 @@ void Block::initial_state(std::span<double> x0, std::span<double> xd0, std::span
   std::copy(modes0_.begin(), modes0_.end(), modes0.begin());
 }
 
+bool Block::can_run_remotely(std::string* why) const {
+  if (num_continuous_states() > 0) {
+    if (why) *why = "it has continuous states, which are integrated by the diagram's solver";
+    return false;
+  }
+  if (num_zero_crossings() > 0) {
+    if (why) *why = "it has zero-crossing surfaces, located by the diagram's solver";
+    return false;
+  }
+  return true;
+}
+
 int Block::input_index(const std::string& name) const {
   for (std::size_t i = 0; i < inputs_.size(); ++i)
     if (inputs_[i].name == name) return static_cast<int>(i);

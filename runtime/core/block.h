@@ -115,6 +115,14 @@ class Block {
   // linearizer treat the block without finite-difference doubts.
   virtual bool is_linear_time_invariant() const { return false; }
 
+  // A sink that asks the simulator to record its input 0 under this name at every
+  // recorded instant (sink.recorder). Empty: not a recording sink.
+  virtual std::string recorded_name() const { return {}; }
+
+  // For a block hosted in another process (co-simulation): false refuses it, with the
+  // reason in `why` (e.g. it owns continuous states, which cannot leave the solver).
+  virtual bool can_run_remotely(std::string* why) const;
+
   // --- Declarations, read by the compiler ---
   const std::string& type() const { return type_; }
   const std::vector<InputPortDecl>& inputs() const { return inputs_; }

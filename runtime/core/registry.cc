@@ -49,3 +49,16 @@ std::unique_ptr<Block> instantiate_block(const std::string& type, const nlohmann
 }
 
 }  // namespace aeroblocks
+
+namespace aeroblocks {
+namespace {
+RemoteBlockFactory& remote_factory_slot() {
+  static RemoteBlockFactory factory;
+  return factory;
+}
+}  // namespace
+
+void set_remote_block_factory(RemoteBlockFactory factory) { remote_factory_slot() = std::move(factory); }
+const RemoteBlockFactory& remote_block_factory() { return remote_factory_slot(); }
+
+}  // namespace aeroblocks

@@ -87,3 +87,25 @@ std::unique_ptr<Block> instantiate_block(const std::string& type, const nlohmann
                                          const std::optional<SampleTime>& sample_time = std::nullopt);
 
 }  // namespace aeroblocks
+
+namespace aeroblocks {
+
+// Co-simulation hook. When a diagram block carries "remote": {...}, the compiler builds the
+// block locally (for its declarations only: ports, widths, sample time; it is never
+// initialized or stepped) and hands it to this factory, which returns the proxy that runs
+// it in the remote server. The co-simulation library installs the factory; without one, a
+// remote block is an InputError.
+struct RemoteBlockRequest {
+  std::string id;
+  std::string type;
+  nlohmann::json params;             // as resolved by Params (defaults, reference values)
+  std::optional<SampleTime> sample_time;
+  nlohmann::json remote;             // the diagram's "remote" object
+  std::string file;                  // for error messages
+};
+using RemoteBlockFactory = std::function<std::unique_ptr<Block>(
+    std::unique_ptr<Block> local_declaration, const RemoteBlockRequest& request)>;
+void set_remote_block_factory(RemoteBlockFactory factory);
+const RemoteBlockFactory& remote_block_factory();
+
+}  // namespace aeroblocks
