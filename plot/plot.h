@@ -1,0 +1,89 @@
+// Plots of simulation results, rendered offscreen (no display needed) to PNG or SVG.
+//
+// A Figure is a column of panels that share the x axis (time, usually). Each panel has a
+// title, a y label, a legend and any number of named line series. render() picks the format
+// from the file extension. The library builds without Qt 6; render() then throws an
+// InputError saying how to get plotting.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace aeroblocks::plot {
+
+struct Series {
+  std::string name;
+  std::vector<double> x;
+  std::vector<double> y;  // same length as x; NaN or Inf breaks the line
+  std::string color;      // "#rrggbb"; empty: the next colour of the palette
+};
+
+struct Panel {
+  std::string title;
+  std::string y_label;
+  std::vector<Series> series;
+  // Fixed y limits; when absent the axis covers the data, widened to whole tick steps.
+  std::optional<double> y_min;
+  std::optional<double> y_max;
+};
+
+struct Figure {
+  std::string title;
+  std::string x_label = "t [s]";
+  std::vector<Panel> panels;
+  // Fixed x limits; when absent the axis spans the data exactly (time runs edge to edge).
+  std::optional<double> x_min;
+  std::optional<double> x_max;
+  int width = 1200;         // pixels (SVG: user units)
+  int panel_height = 340;   // pixels per panel, including its title and legend
+};
+
+// Tick positions at 1, 2 or 5 times a power of ten.
+struct Ticks {
+  double step = 1.0;
+  std::vector<double> values;  // every multiple of step within [lo, hi]
+};
+// About `target` ticks covering [lo, hi].
+Ticks nice_ticks(double lo, double hi, int target = 6);
+// Axis limits for data in [lo, hi]: widened to whole multiples of the tick step, and a
+// non-empty interval for constant data.
+std::pair<double, double> nice_limits(double lo, double hi, int target = 6);
+// A tick label: as few decimals as the step needs, no "-0", exponent form for very large or
+// small magnitudes.
+std::string format_tick(double value, double step);
+
+// The palette used for series without a colour (colour-blind safe, Okabe and Ito).
+const std::vector<std::string>& palette();
+
+// True when this build can render (it was built with Qt 6).
+bool available();
+
+// Renders to `path`: .png (raster, width x height pixels) or .svg (vector). Throws
+// InputError for an unknown extension, an empty figure, series with mismatched lengths, or
+// a build without Qt; RunError if the file cannot be written.
+void render(const Figure& figure, const std::filesystem::path& path);
+
+// A table as the simulator writes it: a header line (t,name1,name2,...) then numbers.
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> values;  // values[column][row]
+  const std::vector<double>& column(const std::string& name, const std::string& file = "") const;
+};
+Table read_csv(const std::filesystem::path& path);
+
+// One panel per group of columns (each group shares a panel); the first column of the table
+// is the x axis. Unknown column names: InputError with the closest names.
+Figure figure_from_table(const Table& table, const std::vector<std::vector<std::string>>& groups,
+                         const std::string& title = "", const std::string& file = "");
+// One panel per column of the table other than the first.
+Figure figure_from_table(const Table& table, const std::string& title = "",
+                         const std::string& file = "");
+
+// Reads a simulator CSV and renders the chosen columns, each in its own panel ("a+b": a and
+// b share one panel; empty: every column).
+void plot_csv(const std::filesystem::path& csv, const std::filesystem::path& out,
+              const std::vector<std::string>& columns = {}, const std::string& title = "");
+
+}  // namespace aeroblocks::plot
