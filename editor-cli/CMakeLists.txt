@@ -1,1 +1,17 @@
-# The aeroblocks command (added with the simulator).
+# The `aeroblocks` command. Each area's commands live in their own <area>_commands.cc.
+file(GLOB AEROBLOCKS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(aeroblocks ${AEROBLOCKS_CLI_SOURCES})
+set_target_properties(aeroblocks PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(aeroblocks PRIVATE aeroblocks_blocks aeroblocks_runtime CLI11::CLI11)
+foreach(lib aeroblocks_plot aeroblocks_cosim aeroblocks_analysis aeroblocks_cfd)
+  if(TARGET ${lib})
+    target_link_libraries(aeroblocks PRIVATE ${lib})
+  endif()
+endforeach()
+# Command sets present in this tree (they arrive area by area).
+foreach(area edit cfd cosim analysis compare)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}_commands.cc)
+    string(TOUPPER ${area} AREA)
+    target_compile_definitions(aeroblocks PRIVATE AEROBLOCKS_HAVE_${AREA}_COMMANDS=1)
+  endif()
+endforeach()

@@ -1,6 +1,14 @@
 # The runtime: core types, diagram compiler, solvers and simulator. Knows no block type.
 file(GLOB_RECURSE AEROBLOCKS_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_library(aeroblocks_runtime STATIC ${AEROBLOCKS_RUNTIME_SOURCES})
+
+# The diagram format's JSON Schema is documentation (docs/) and is compiled in.
+set(schema_file ${CMAKE_SOURCE_DIR}/docs/diagram.schema.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${schema_file})
+file(READ ${schema_file} AEROBLOCKS_SCHEMA_TEXT)
+configure_file(graph/diagram_schema.cc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/diagram_schema.cc @ONLY)
+
+add_library(aeroblocks_runtime STATIC ${AEROBLOCKS_RUNTIME_SOURCES}
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/diagram_schema.cc)
 target_include_directories(aeroblocks_runtime PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(aeroblocks_runtime PUBLIC AEROBLOCKS_DATA_DIR="${AEROBLOCKS_DATA_DIR}")
 target_link_libraries(aeroblocks_runtime PUBLIC

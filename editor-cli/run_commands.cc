@@ -1,0 +1,129 @@
+// run, validate, blocks: the commands that load and execute diagrams.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "editor-cli/commands.h"
+#include "editor-cli/progress.h"
+#include "runtime/core/errors.h"
+#include "runtime/core/registry.h"
+#include "runtime/graph/compiler.h"
+#include "runtime/sim/simulator.h"
+
+#ifdef AEROBLOCKS_HAVE_PLOT
+#include "plot/plot.h"
+#endif
+
+namespace aeroblocks::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunOptions {
+  std::string diagram;
+  std::vector<std::string> sets;
+  std::string out;
+  double stop = 0.0;
+  bool stop_given = false;
+  std::string plot;
+  bool quiet = false;
+};
+
+std::vector<Override> overrides_of(const std::vector<std::string>& sets, double stop, bool stop_given) {
+  std::vector<Override> out;
+  for (const auto& s : sets) out.push_back(parse_override(s));
+  if (stop_given) out.push_back({"time.stop", std::to_string(stop)});
+  return out;
+}
+
+void run_diagram(const RunOptions& o) {
+  auto diagram = compile_diagram(load_diagram(o.diagram, overrides_of(o.sets, o.stop, o.stop_given)));
+  for (const auto& w : diagram->warnings)
+    if (!o.quiet) std::cerr << "warning: " << w << "\n";
+  const fs::path out = o.out.empty() ? fs::path("out") / (fs::path(o.diagram).stem().string() + ".csv") : fs::path(o.out);
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+
+  ProgressBar bar("run " + fs::path(o.diagram).filename().string());
+  const auto started = std::chrono::steady_clock::now();
+  SimulationOptions options;
+  options.progress = [&](double t, double stop) {
+    const double span = stop - diagram->spec.time.start;
+    bar.update(span > 0 ? (t - diagram->spec.time.start) / span : 1.0, simulation_progress_text(t, stop, started));
+  };
+  Simulator sim(*diagram, options);
+  SimulationResult result = sim.run();
+  bar.done();
+  write_csv(result, out);
+  const auto& s = result.stats;
+  if (!o.quiet) {
+    std::cout << "wrote " << out.string() << " (" << result.rows() << " rows, " << result.columns.size() - 1
+              << " signals)\n";
+    std::cout << "simulated " << diagram->spec.time.start << " .. " << sim.time() << " s in " << s.wall_seconds
+              << " s: " << s.method << ", " << s.solver_steps << " steps, " << s.sample_hits << " sample hits ("
+              << s.critical_hits << " restarts), " << s.events << " zero crossings\n";
+  }
+  if (!o.plot.empty()) {
+#ifdef AEROBLOCKS_HAVE_PLOT
+    std::string error;
+    if (!plot::plot_result(result, diagram->spec.name, o.plot, &error)) throw RunError("plot: " + error);
+    if (!o.quiet) std::cout << "wrote " << o.plot << "\n";
+#else
+    throw RunError("plotting is not available in this build");
+#endif
+  }
+  if (!result.ok) throw RunError(result.error + " (the " + std::to_string(result.rows()) + " rows recorded so far are in " + out.string() + ")");
+}
+
+void list_blocks() {
+  const auto& registry = BlockRegistry::global();
+  for (const auto& type : registry.types()) {
+    const auto& schema = registry.find(type)->schema;
+    std::cout << type << "  " << schema.summary << "\n";
+    std::string ins, outs;
+    for (const auto& p : schema.inputs) ins += (ins.empty() ? "" : ", ") + p.name;
+    for (const auto& p : schema.outputs) outs += (outs.empty() ? "" : ", ") + p.name;
+    std::cout << "    in: " << (ins.empty() ? "-" : ins) << "   out: " << (outs.empty() ? "-" : outs) << "   sample time: "
+              << (schema.sample_time.empty() ? "inherited" : schema.sample_time) << "\n";
+    std::string params;
+    for (const auto& p : schema.params) {
+      params += (params.empty() ? "" : ", ") + p.name;
+      if (!p.unit.empty() && p.unit != "-") params += " [" + p.unit + "]";
+      if (p.default_value) params += "=" + p.default_value->dump();
+    }
+    std::cout << "    params: " << (params.empty() ? "-" : params) << "\n";
+  }
+}
+
+}  // namespace
+
+void add_run_commands(CLI::App& app) {
+  auto options = std::make_shared<RunOptions>();
+  auto* run = app.add_subcommand("run", "run a diagram and write its recorded signals to CSV");
+  run->add_option("diagram", options->diagram, "diagram JSON file")->required()->check(CLI::ExistingFile);
+  run->add_option("--set", options->sets, "NAME=VALUE: a diagram parameter, BLOCK.PARAM, time.stop, solver.rtol ...");
+  run->add_option("--out", options->out, "CSV file (default out/<diagram>.csv)");
+  run->add_option("--stop", options->stop, "stop time in seconds (overrides time.stop)")
+      ->each([options](const std::string&) { options->stop_given = true; });
+  run->add_option("--plot", options->plot, "also plot the recorded signals to this PNG or SVG file");
+  run->add_flag("--quiet", options->quiet, "print nothing but errors");
+  run->callback([options] { run_diagram(*options); });
+
+  auto validate_file = std::make_shared<std::string>();
+  auto validate_sets = std::make_shared<std::vector<std::string>>();
+  auto* validate = app.add_subcommand("validate", "check and compile a diagram without running it");
+  validate->add_option("diagram", *validate_file, "diagram JSON file")->required()->check(CLI::ExistingFile);
+  validate->add_option("--set", *validate_sets, "NAME=VALUE overrides, as for run");
+  validate->callback([validate_file, validate_sets] {
+    auto d = compile_diagram(load_diagram(*validate_file, overrides_of(*validate_sets, 0, false)));
+    for (const auto& w : d->warnings) std::cerr << "warning: " << w << "\n";
+    std::cout << *validate_file << ": ok (" << d->blocks.size() << " blocks, " << d->nx << " continuous states, "
+              << d->nxd << " discrete states, " << d->rates.size() << " sample rates, " << d->nzc
+              << " zero-crossing surfaces)\n";
+  });
+
+  auto* blocks = app.add_subcommand("blocks", "list the block types with their ports and parameters");
+  blocks->callback([] { list_blocks(); });
+}
+
+}  // namespace aeroblocks::cli

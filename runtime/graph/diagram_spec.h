@@ -1,0 +1,90 @@
+// A diagram file parsed into plain structures: what the user wrote, with expressions
+// evaluated and overrides applied, but no block built yet (that is the compiler's job).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "runtime/core/expression.h"
+#include "runtime/core/sample_time.h"
+
+namespace aeroblocks {
+
+inline constexpr const char* kDiagramFormat = "aeroblocks/1";
+
+struct PortRef {
+  std::string block;
+  std::string port;
+  std::string text() const { return block + "." + port; }
+};
+
+struct BlockSpec {
+  std::string id;
+  std::string type;
+  nlohmann::json params = nlohmann::json::object();
+  std::optional<SampleTime> sample_time;
+  nlohmann::json remote;  // null unless the block runs in a co-simulation server
+};
+
+struct LinkSpec {
+  PortRef from;
+  PortRef to;
+  int index = 0;  // position in "links", for messages
+};
+
+struct RecordSpec {
+  PortRef signal;
+  std::vector<std::string> names;  // empty: derived from the port (and its width)
+};
+
+struct SolverSpec {
+  std::string method = "auto";  // auto | cvode-bdf | cvode-adams | rk4 | exact-lti
+  double rtol = 1e-6;
+  double atol = 1e-8;
+  double max_step = 0.0;  // 0: no limit
+  double step = 0.0;      // rk4: the fixed step (required)
+};
+
+struct TimeSpec {
+  double start = 0.0;
+  double stop = 10.0;
+  double tick = 1e-9;
+};
+
+struct DiagramSpec {
+  std::string file;                 // for messages ("<memory>" when not from a file)
+  std::filesystem::path directory;  // relative data paths resolve here
+  std::string name;
+  TimeSpec time;
+  SolverSpec solver;
+  ExpressionEvaluator parameters;   // diagram parameters after overrides
+  std::vector<BlockSpec> blocks;
+  std::vector<LinkSpec> links;
+  std::vector<RecordSpec> records;
+  std::optional<double> output_period;
+};
+
+// NAME=VALUE from the command line: a diagram parameter (VALUE a number or an expression),
+// or BLOCK.PARAM for one block parameter (VALUE parsed as JSON if it is valid JSON, else
+// kept as a string), or time.stop / solver.rtol and the like.
+struct Override {
+  std::string name;
+  std::string value;
+};
+Override parse_override(const std::string& text);  // throws InputError on a missing '='
+
+// Validates against the format's JSON Schema, then parses. Throws InputError naming the file
+// and the offending member.
+DiagramSpec parse_diagram(const nlohmann::ordered_json& document, const std::string& file,
+                          const std::vector<Override>& overrides = {});
+DiagramSpec load_diagram(const std::filesystem::path& path, const std::vector<Override>& overrides = {});
+
+// Reads a JSON file, with an InputError that names the file and the line on a syntax error.
+nlohmann::ordered_json read_json_file(const std::filesystem::path& path);
+
+}  // namespace aeroblocks

@@ -1,0 +1,143 @@
+#include "runtime/graph/json_schema.h"
+
+#include <regex>
+
+namespace aeroblocks {
+
+using json = nlohmann::json;
+
+namespace {
+std::string type_of(const json& v) {
+  if (v.is_null()) return "null";
+  if (v.is_boolean()) return "boolean";
+  if (v.is_number_integer() || v.is_number_unsigned()) return "integer";
+  if (v.is_number()) return "number";
+  if (v.is_string()) return "string";
+  if (v.is_array()) return "array";
+  return "object";
+}
+
+bool has_type(const json& v, const std::string& t) {
+  const std::string actual = type_of(v);
+  if (t == "number") return actual == "number" || actual == "integer";
+  if (t == "integer") return actual == "integer" || (v.is_number_float() && v.get<double>() == static_cast<long long>(v.get<double>()));
+  return actual == t;
+}
+
+std::string escape_pointer(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+}  // namespace
+
+const json& JsonSchema::resolve(const json& schema) const {
+  if (!schema.is_object() || !schema.contains("$ref")) return schema;
+  const std::string ref = schema.at("$ref").get<std::string>();
+  if (ref.rfind("#", 0) != 0) throw std::logic_error("only local $ref is supported: " + ref);
+  return resolve(root_.at(json::json_pointer(ref.substr(1))));
+}
+
+std::vector<SchemaViolation> JsonSchema::validate(const json& document) const {
+  std::vector<SchemaViolation> out;
+  check(root_, document, "", out);
+  return out;
+}
+
+void JsonSchema::check(const json& raw_schema, const json& v, const std::string& where,
+                       std::vector<SchemaViolation>& out) const {
+  if (!out.empty()) return;  // the first violation is the most useful one
+  const json& s = resolve(raw_schema);
+  if (s.is_boolean()) {
+    if (!s.get<bool>()) out.push_back({where, "is not allowed here"});
+    return;
+  }
+  auto fail = [&](const std::string& message) { out.push_back({where, message}); };
+
+  if (s.contains("type")) {
+    const json& t = s.at("type");
+    bool ok = false;
+    std::string expected;
+    if (t.is_string()) {
+      ok = has_type(v, t.get<std::string>());
+      expected = t.get<std::string>();
+    } else {
+      for (const auto& one : t) {
+        ok = ok || has_type(v, one.get<std::string>());
+        expected += (expected.empty() ? "" : " or ") + one.get<std::string>();
+      }
+    }
+    if (!ok) return fail("expected " + expected + ", got " + type_of(v) + " " + v.dump());
+  }
+  if (s.contains("const") && v != s.at("const")) return fail("expected " + s.at("const").dump() + ", got " + v.dump());
+  if (s.contains("enum")) {
+    bool found = false;
+    for (const auto& e : s.at("enum")) found = found || e == v;
+    if (!found) return fail("expected one of " + s.at("enum").dump() + ", got " + v.dump());
+  }
+  if (v.is_number()) {
+    const double x = v.get<double>();
+    if (s.contains("minimum") && x < s.at("minimum").get<double>())
+      return fail("must be at least " + s.at("minimum").dump() + ", got " + v.dump());
+    if (s.contains("exclusiveMinimum") && !(x > s.at("exclusiveMinimum").get<double>()))
+      return fail("must be greater than " + s.at("exclusiveMinimum").dump() + ", got " + v.dump());
+  }
+  if (v.is_string() && s.contains("pattern")) {
+    const std::regex re(s.at("pattern").get<std::string>());
+    if (!std::regex_search(v.get<std::string>(), re))
+      return fail("\"" + v.get<std::string>() + "\" does not match " + s.at("pattern").get<std::string>() +
+                  (s.contains("description") ? " (" + s.at("description").get<std::string>() + ")" : ""));
+  }
+  if (v.is_array()) {
+    if (s.contains("minItems") && v.size() < s.at("minItems").get<std::size_t>())
+      return fail("expected at least " + s.at("minItems").dump() + " items");
+    if (s.contains("items")) {
+      for (std::size_t i = 0; i < v.size(); ++i) check(s.at("items"), v[i], where + "/" + std::to_string(i), out);
+    }
+  }
+  if (v.is_object()) {
+    if (s.contains("required")) {
+      for (const auto& r : s.at("required")) {
+        if (!v.contains(r.get<std::string>())) return fail("missing required member \"" + r.get<std::string>() + "\"");
+      }
+    }
+    const json props = s.value("properties", json::object());
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      const std::string child = where + "/" + escape_pointer(it.key());
+      if (props.contains(it.key())) {
+        check(props.at(it.key()), it.value(), child, out);
+      } else if (s.contains("additionalProperties")) {
+        const json& extra = s.at("additionalProperties");
+        if (extra.is_boolean() && !extra.get<bool>()) {
+          std::string known;
+          for (auto p = props.begin(); p != props.end(); ++p) known += (known.empty() ? "" : ", ") + p.key();
+          return fail("unknown member \"" + it.key() + "\" (expected one of: " + known + ")");
+        }
+        check(extra, it.value(), child, out);
+      }
+      if (!out.empty()) return;
+    }
+  }
+  for (const char* key : {"anyOf", "oneOf"}) {
+    if (!s.contains(key)) continue;
+    int matches = 0;
+    std::vector<SchemaViolation> first;
+    for (const auto& option : s.at(key)) {
+      std::vector<SchemaViolation> trial;
+      check(option, v, where, trial);
+      if (trial.empty()) ++matches;
+      else if (first.empty()) first = trial;
+    }
+    if (matches == 0) {
+      return fail(s.contains("description") ? "expected " + s.at("description").get<std::string>() + ", got " + v.dump()
+                                            : first.front().message);
+    }
+    if (std::string(key) == "oneOf" && matches > 1) return fail("matches more than one alternative");
+  }
+}
+
+}  // namespace aeroblocks

@@ -1,0 +1,71 @@
+// The values of one simulation of a compiled diagram (Drake's Context): the signal array,
+// the continuous, discrete and mode state, and the per-block pointer tables that let every
+// block read its inputs in place. The evaluation functions walk the compiled schedule; none
+// of them allocates.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "runtime/graph/compiler.h"
+
+namespace aeroblocks {
+
+class DiagramContext {
+ public:
+  explicit DiagramContext(CompiledDiagram& diagram);
+
+  // Initial continuous, discrete and mode state from every block.
+  void set_initial_state();
+
+  // Outputs of every block (initialization); blocks set their modes from values.
+  void outputs_all(double t, const double* x);
+  // Outputs of the continuous-rate blocks with modes frozen (inside the solver) or, with
+  // unfrozen = true, letting them set their modes (after a discontinuity).
+  void outputs_continuous(double t, const double* x, bool unfrozen = false);
+  // At a sample hit: continuous blocks (modes frozen) and the discrete blocks due.
+  void outputs_at_hit(double t, const double* x, std::uint64_t due);
+  void derivatives(double t, const double* x, double* xdot);
+  void zero_crossings(double t, const double* x, double* g);
+  void on_zero_crossings(double t, const double* x, const int* directions);
+  // Every due block computes its next state from the current one; then all are applied.
+  void discrete_update(double t, std::uint64_t due);
+
+  // The discrete outputs that reach the continuous part, copied so that a hit can tell
+  // whether it changed them (a discontinuity for the solver) or not.
+  void snapshot_discrete_to_continuous(std::uint64_t due);
+  bool discrete_to_continuous_changed(std::uint64_t due) const;
+
+  // Bitmask of the rates hit at `tick`.
+  std::uint64_t due_at(Tick tick) const;
+  // The next hit strictly after `tick` over every rate (INT64_MAX if there is no rate).
+  Tick next_hit_after(Tick tick) const;
+
+  const CompiledDiagram& diagram() const { return diagram_; }
+  CompiledDiagram& diagram() { return diagram_; }
+
+  std::vector<double> signals;
+  std::vector<double> x;
+  std::vector<double> xd;
+  std::vector<double> xd_next;
+  std::vector<int> modes;
+
+ private:
+  BlockContext context(int b, double t, const double* x_all, bool integrating);
+  void evaluate(int b, double t, const double* x_all, bool integrating);
+  bool due(const CompiledBlock& cb, std::uint64_t mask) const {
+    return cb.kind == RateKind::kDiscrete && (cb.rate_mask & mask) != 0;
+  }
+
+  CompiledDiagram& diagram_;
+  std::vector<const double*> input_ptr_;  // flattened: block b's inputs from input_begin_[b]
+  std::vector<int> input_begin_;
+  std::vector<double*> output_ptr_;
+  std::vector<int> output_begin_;
+  std::vector<double> unconnected_;  // zeros read by unconnected inputs (editing only)
+  std::vector<int> d2c_signals_;     // (offset, width) pairs of discrete outputs feeding the continuous part
+  std::vector<int> d2c_block_;
+  std::vector<double> d2c_snapshot_;
+};
+
+}  // namespace aeroblocks

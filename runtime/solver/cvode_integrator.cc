@@ -1,0 +1,139 @@
+#include "runtime/solver/cvode_integrator.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "runtime/core/errors.h"
+
+namespace aeroblocks {
+
+CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const IntegratorSettings& settings)
+    : system_(system), settings_(settings), n_(system.size()), nroots_(system.num_roots()) {
+  if (SUNContext_Create(nullptr, &context_) != 0) throw RunError("CVODE: cannot create a SUNDIALS context");
+  y_ = N_VNew_Serial(n_, context_);
+  root_info_.assign(std::max(nroots_, 1), 0);
+}
+
+CvodeIntegrator::~CvodeIntegrator() {
+  if (cvode_) CVodeFree(&cvode_);
+  if (linear_solver_) SUNLinSolFree(linear_solver_);
+  if (jacobian_) SUNMatDestroy(jacobian_);
+  if (y_) N_VDestroy(y_);
+  if (context_) SUNContext_Free(&context_);
+}
+
+// Set-up: called once, at the first reset; later resets only re-initialize.
+void CvodeIntegrator::set_up_solver(double t0) {
+  const int lmm = settings_.method == "cvode-adams" ? CV_ADAMS : CV_BDF;
+  cvode_ = CVodeCreate(lmm, context_);
+  if (!cvode_) throw RunError("CVODE: CVodeCreate failed");
+  int flag = CVodeInit(cvode_, &CvodeIntegrator::rhs_callback, t0, y_);
+  if (flag != CV_SUCCESS) fail("CVodeInit", flag, t0);
+  CVodeSetUserData(cvode_, this);
+  CVodeSStolerances(cvode_, settings_.rtol, settings_.atol);
+  jacobian_ = SUNDenseMatrix(n_, n_, context_);
+  linear_solver_ = SUNLinSol_Dense(y_, jacobian_, context_);
+  flag = CVodeSetLinearSolver(cvode_, linear_solver_, jacobian_);
+  if (flag != CV_SUCCESS) fail("CVodeSetLinearSolver", flag, t0);
+  if (settings_.max_step > 0) CVodeSetMaxStep(cvode_, settings_.max_step);
+  CVodeSetMaxNumSteps(cvode_, 1000000);
+  CVodeSetMaxConvFails(cvode_, 50);
+  CVodeSetMaxErrTestFails(cvode_, 50);
+  CVodeSetErrHandlerFn(cvode_, [](int, const char*, const char*, char*, void*) {}, nullptr);  // we report
+  if (nroots_ > 0) {
+    flag = CVodeRootInit(cvode_, nroots_, &CvodeIntegrator::root_callback);
+    if (flag != CV_SUCCESS) fail("CVodeRootInit", flag, t0);
+  }
+}
+
+void CvodeIntegrator::reset(double t, const double* x) {
+  double* y = N_VGetArrayPointer(y_);
+  for (int i = 0; i < n_; ++i) y[i] = x[i];
+  if (!cvode_) {
+    set_up_solver(t);
+  } else {
+    // Carry the last step size over the restart: the solution is smooth on both sides of
+    // an input jump, so the old scale is a far better first guess than CVODE's estimate.
+    sunrealtype last = 0.0;
+    CVodeGetLastStep(cvode_, &last);
+    const int flag = CVodeReInit(cvode_, t, y_);
+    if (flag != CV_SUCCESS) fail("CVodeReInit", flag, t);
+    if (last > 0) CVodeSetInitStep(cvode_, last);
+    ++resets_;
+  }
+  stop_time_set_ = false;
+}
+
+ContinuousIntegrator::Status CvodeIntegrator::advance(double target, double hard_stop, bool one_step,
+                                                      double* x, double* t) {
+  if (!stop_time_set_ || hard_stop != stop_time_) {
+    CVodeSetStopTime(cvode_, hard_stop);
+    stop_time_ = hard_stop;
+    stop_time_set_ = true;
+  }
+  sunrealtype reached = 0.0;
+  const int flag = CVode(cvode_, target, y_, &reached, one_step ? CV_ONE_STEP : CV_NORMAL);
+  const double* y = N_VGetArrayPointer(y_);
+  for (int i = 0; i < n_; ++i) x[i] = y[i];
+  *t = reached;
+  switch (flag) {
+    case CV_SUCCESS:
+      return one_step && reached < target ? Status::kStep : Status::kReachedTarget;
+    case CV_TSTOP_RETURN:
+      // CVODE stops at hard_stop; when that is the target, the target is reached.
+      stop_time_set_ = false;  // CVODE clears its stop time once reached
+      return reached >= target ? Status::kReachedTarget : Status::kStep;
+    case CV_ROOT_RETURN:
+      CVodeGetRootInfo(cvode_, root_info_.data());
+      return Status::kRoot;
+    default:
+      fail("CVode", flag, reached);
+  }
+}
+
+void CvodeIntegrator::root_directions(int* directions) const {
+  for (int i = 0; i < nroots_; ++i) directions[i] = root_info_[i];
+}
+
+IntegratorStats CvodeIntegrator::stats() const {
+  IntegratorStats s;
+  if (!cvode_) return s;
+  CVodeGetNumSteps(cvode_, &s.steps);
+  long nfe = 0, nfe_ls = 0;
+  CVodeGetNumRhsEvals(cvode_, &nfe);
+  CVodeGetNumLinRhsEvals(cvode_, &nfe_ls);
+  s.rhs_evaluations = nfe + nfe_ls;
+  s.resets = resets_;
+  return s;
+}
+
+// Right-hand side and roots: thin adapters to the diagram.
+int CvodeIntegrator::rhs_callback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+  auto* self = static_cast<CvodeIntegrator*>(user);
+  // A negative value is unrecoverable for CVODE: the block's failure ends the run.
+  return self->system_.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) == 0 ? 0 : -1;
+}
+
+int CvodeIntegrator::root_callback(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
+  auto* self = static_cast<CvodeIntegrator*>(user);
+  return self->system_.roots(t, N_VGetArrayPointer(y), g) == 0 ? 0 : -1;
+}
+
+void CvodeIntegrator::fail(const char* call, int flag, double t) const {
+  std::ostringstream msg;
+  msg.precision(10);
+  msg << "CVODE failed at t = " << t << " s: " << call << " returned " << CVodeGetReturnFlagName(flag);
+  switch (flag) {
+    case CV_TOO_MUCH_WORK: msg << " (too many steps: the solution may be diverging or very stiff)"; break;
+    case CV_ERR_FAILURE: msg << " (error test failed repeatedly: step size collapsed)"; break;
+    case CV_CONV_FAILURE: msg << " (Newton iteration failed repeatedly: step size collapsed)"; break;
+    case CV_RHSFUNC_FAIL:
+    case CV_FIRST_RHSFUNC_ERR:
+    case CV_UNREC_RHSFUNC_ERR: msg << " (a block failed while computing derivatives)"; break;
+    case CV_TOO_CLOSE: msg << " (the interval is too short)"; break;
+    default: break;
+  }
+  throw RunError(msg.str());
+}
+
+}  // namespace aeroblocks

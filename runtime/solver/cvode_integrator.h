@@ -1,0 +1,48 @@
+// CVODE (SUNDIALS 6) with a dense direct linear solver, BDF or Adams, root finding for zero
+// crossings, a hard stop time at every sample hit and dense output for recording.
+#pragma once
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <vector>
+
+#include "runtime/solver/integrator.h"
+
+namespace aeroblocks {
+
+class CvodeIntegrator final : public ContinuousIntegrator {
+ public:
+  CvodeIntegrator(OdeSystem& system, const IntegratorSettings& settings);
+  ~CvodeIntegrator() override;
+
+  void reset(double t, const double* x) override;
+  Status advance(double target, double hard_stop, bool one_step, double* x, double* t) override;
+  void root_directions(int* directions) const override;
+  IntegratorStats stats() const override;
+
+ private:
+  void set_up_solver(double t0);
+  static int rhs_callback(sunrealtype t, N_Vector y, N_Vector ydot, void* user);
+  static int root_callback(sunrealtype t, N_Vector y, sunrealtype* g, void* user);
+  [[noreturn]] void fail(const char* call, int flag, double t) const;
+
+  OdeSystem& system_;
+  IntegratorSettings settings_;
+  int n_;
+  int nroots_;
+  SUNContext context_ = nullptr;
+  void* cvode_ = nullptr;
+  N_Vector y_ = nullptr;
+  SUNMatrix jacobian_ = nullptr;
+  SUNLinearSolver linear_solver_ = nullptr;
+  double stop_time_ = 0.0;
+  bool stop_time_set_ = false;
+  mutable std::vector<int> root_info_;
+  long resets_ = 0;
+};
+
+}  // namespace aeroblocks

@@ -1,0 +1,58 @@
+// Integrators of the diagram's continuous part between sample hits. The simulator owns the
+// hybrid loop; an integrator only advances x' = f(t, x) (with modes frozen) and locates
+// zero crossings of g(t, x). Set-up, right-hand side and output stay separate functions.
+#pragma once
+
+#include <memory>
+#include <string>
+
+namespace aeroblocks {
+
+// The continuous part as an integrator sees it (implemented by the simulator).
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual int size() const = 0;
+  virtual int num_roots() const = 0;
+  // Both return 0 on success, nonzero when a block failed (the simulator keeps the reason).
+  virtual int rhs(double t, const double* x, double* xdot) = 0;
+  virtual int roots(double t, const double* x, double* g) = 0;
+};
+
+struct IntegratorSettings {
+  std::string method = "cvode-bdf";  // cvode-bdf | cvode-adams | rk4
+  double rtol = 1e-6;
+  double atol = 1e-8;
+  double max_step = 0.0;  // 0: none
+  double fixed_step = 0.0;  // rk4
+};
+
+struct IntegratorStats {
+  long steps = 0;
+  long rhs_evaluations = 0;
+  long resets = 0;
+};
+
+class ContinuousIntegrator {
+ public:
+  enum class Status {
+    kReachedTarget,  // x is the state at t = target
+    kStep,           // one internal step taken (one_step mode), t < target
+    kRoot,           // a zero crossing was located at t <= target; root_directions() tells which
+  };
+  virtual ~ContinuousIntegrator() = default;
+
+  // (Re)starts at a discontinuity: t, x are the new initial conditions.
+  virtual void reset(double t, const double* x) = 0;
+  // Advances toward `target`, never past `hard_stop` (the next sample hit, where inputs may
+  // jump). Writes the state reached into x and its time into t.
+  virtual Status advance(double target, double hard_stop, bool one_step, double* x, double* t) = 0;
+  // After kRoot: +1 / -1 for each surface that rose / fell through zero, 0 elsewhere.
+  virtual void root_directions(int* directions) const = 0;
+  virtual IntegratorStats stats() const = 0;
+};
+
+// Builds the integrator for settings.method; throws std::invalid_argument for an unknown one.
+std::unique_ptr<ContinuousIntegrator> make_integrator(OdeSystem& system, const IntegratorSettings& settings);
+
+}  // namespace aeroblocks
