@@ -8,7 +8,11 @@ BlockSchema Gain::schema() {
   BlockSchema s;
   s.type = "math.gain";
   s.summary = "y = K u (scalar K: any width; matrix K: u has cols(K) elements, y rows(K))";
-  s.params = {matrix_param("k", "gain: a number or a matrix [[...], ...]") | with_default(1.0)};
+  s.description =
+      "A scalar gain multiplies every element of u, whatever its width; a matrix gain is a "
+      "matrix-vector product, so u must have cols(K) elements and y has rows(K). Direct "
+      "feedthrough; linear time-invariant.";
+  s.params = {matrix_param("k", "gain: a number or a matrix [[...], ...]", "units of y per units of u") | with_default(1.0)};
   s.inputs = {{"u", "input; width cols(K), or any width for a scalar K"}};
   s.outputs = {{"y", "K u; width rows(K), or the input's width for a scalar K (direct feedthrough)"}};
   s.sample_time = "inherited";
@@ -22,7 +26,7 @@ Gain::Gain(const BlockConfig& config) : Block("math.gain"), id_(config.id) {
   if (k_.size() == 0) config.params.fail("k", "expected a non-empty gain");
   declare_input("u", scalar_ ? kInheritWidth : static_cast<int>(k_.cols()));
   declare_output("y", scalar_ ? kInheritWidth : static_cast<int>(k_.rows()), Feedthrough::kAll);
-  declare_sample_time(SampleTime::inherited());
+  declare_sample_time(config.sample_time.value_or(SampleTime::inherited()));
 }
 
 void Gain::on_input_widths(std::span<const int> widths) {
