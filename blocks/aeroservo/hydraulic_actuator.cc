@@ -1,0 +1,138 @@
+#include "blocks/aeroservo/hydraulic_actuator.h"
+
+#include <cmath>
+
+namespace aeroblocks::blocks {
+
+BlockSchema HydraulicActuator::schema() {
+  BlockSchema s;
+  s.type = "aeroservo.hydraulic_actuator";
+  s.summary = "flap servo wa^2 p / ((s+p)(s^2 + 2 za wa s + wa^2)) with hard stops at +/-delta_max";
+  s.description =
+      "States [x1, d, v]: valve stage x1' = p (delta_cmd - x1) (optionally limited to "
+      "|x1'| <= rate_max), position loop d' = v, v' = wa^2 (x1 - d) - 2 za wa v. The flap rests "
+      "on a hard stop at +/-delta_max: when the servo position d reaches the stop (zero crossing "
+      "g = d -/+ delta_max, located by root finding) the output becomes delta = +/-delta_max, "
+      "delta' = 0, delta'' = 0 until d comes back inside (second crossing); the servo's linear "
+      "state keeps evolving meanwhile, so the flap leaves the stop when the servo pulls it back, "
+      "about one servo lag after the command returns inside the limit. The impact impulse on the "
+      "structure (flap inertia times the velocity jump) is neglected. Unsaturated, the outputs "
+      "are exactly (d, d', d''). Sign: delta positive trailing-edge down (rad).";
+  auto ref = [](const char* n) { return std::string("/actuator/") + n + "/value"; };
+  s.params = {
+      number_param("wa", "natural frequency of the position loop", "rad/s") | above(0.0) |
+          from_reference(ref("wa")),
+      number_param("za", "damping ratio of the position loop", "-") | above(0.0) |
+          from_reference(ref("za")),
+      number_param("p", "pole of the first-order (valve) stage", "rad/s") | above(0.0) |
+          from_reference(ref("p")),
+      number_param("delta_max", "hard-stop position limit (12 deg = 0.20944 rad)", "rad") |
+          above(0.0) | from_reference(ref("delta_max")),
+      number_param("rate_max", "rate limit of the valve stage x1 (0: none)", "rad/s") |
+          with_default(0.0) | at_least(0.0),
+  };
+  s.inputs = {{"delta_cmd", "1: commanded flap angle (rad)"}};
+  s.outputs = {{"flap", "3: delta (rad), delta' (rad/s), delta'' (rad/s^2); no feedthrough"}};
+  s.sample_time = "continuous (3 states; modes and zero crossings for the stops and the rate limit)";
+  s.example_params = {{"reference", "bact"}, {"rate_max", 5.0}};
+  return s;
+}
+
+HydraulicActuator::HydraulicActuator(const BlockConfig& config) : Block("aeroservo.hydraulic_actuator") {
+  const auto& p = config.params;
+  wa_ = p.number("wa");
+  za_ = p.number("za");
+  p_ = p.number("p");
+  delta_max_ = p.number("delta_max");
+  rate_max_ = p.number("rate_max");
+  tolerance_ = 1e-12 * delta_max_;
+  if (config.sample_time && config.sample_time->kind == SampleKind::kDiscrete) {
+    p.fail("sample_time", "the actuator is a continuous-time block; remove its sample_time");
+  }
+  declare_input("delta_cmd", 1);
+  declare_output("flap", 3, Feedthrough::kNone);
+  declare_continuous_state({0.0, 0.0, 0.0});
+  const bool rate_limited = rate_max_ > 0.0;
+  declare_modes(rate_limited ? std::vector<int>{kLinear, kLinear} : std::vector<int>{kLinear});
+  declare_zero_crossings(rate_limited ? 4 : 2);
+  declare_sample_time(SampleTime::continuous());
+}
+
+double HydraulicActuator::valve_rate(const BlockContext& ctx) const {
+  return p_ * (ctx.u[0][0] - ctx.x[0]);
+}
+
+// At initialization and at hits (not while integrating): a mode follows the state only when
+// the state is clearly on one side; at the limit itself the mode chosen at the located
+// crossing stands, so a crossing is never re-detected at the instant it was handled.
+void HydraulicActuator::update_modes_from_state(const BlockContext& ctx) const {
+  const double d = ctx.x[1];
+  int& position = ctx.mode[0];
+  if (d > delta_max_ + tolerance_) position = kUpper;
+  else if (d < -delta_max_ - tolerance_) position = kLower;
+  else if (std::abs(d) < delta_max_ - tolerance_) position = kLinear;
+  if (ctx.nmode > 1) {
+    const double r = valve_rate(ctx), tol = 1e-12 * rate_max_;
+    int& rate = ctx.mode[1];
+    if (r > rate_max_ + tol) rate = kUpper;
+    else if (r < -rate_max_ - tol) rate = kLower;
+    else if (std::abs(r) < rate_max_ - tol) rate = kLinear;
+  }
+}
+
+void HydraulicActuator::outputs(const BlockContext& ctx, const BlockOutputs& y) const {
+  if (!ctx.integrating) update_modes_from_state(ctx);
+  const auto flap = y[0];
+  const int position = ctx.mode[0];
+  if (position == kLinear) {
+    flap[0] = ctx.x[1];
+    flap[1] = ctx.x[2];
+    flap[2] = wa_ * wa_ * (ctx.x[0] - ctx.x[1]) - 2.0 * za_ * wa_ * ctx.x[2];
+  } else {
+    flap[0] = position == kUpper ? delta_max_ : -delta_max_;
+    flap[1] = 0.0;
+    flap[2] = 0.0;
+  }
+}
+
+void HydraulicActuator::derivatives(const BlockContext& ctx, std::span<double> xdot) const {
+  double valve = valve_rate(ctx);
+  if (ctx.nmode > 1) {
+    if (ctx.mode[1] == kUpper) valve = rate_max_;
+    else if (ctx.mode[1] == kLower) valve = -rate_max_;
+  }
+  xdot[0] = valve;
+  xdot[1] = ctx.x[2];
+  xdot[2] = wa_ * wa_ * (ctx.x[0] - ctx.x[1]) - 2.0 * za_ * wa_ * ctx.x[2];
+}
+
+void HydraulicActuator::zero_crossings(const BlockContext& ctx, std::span<double> g) const {
+  g[0] = ctx.x[1] - delta_max_;
+  g[1] = ctx.x[1] + delta_max_;
+  if (ctx.nmode > 1) {
+    const double r = valve_rate(ctx);
+    g[2] = r - rate_max_;
+    g[3] = r + rate_max_;
+  }
+}
+
+namespace {
+// One limited quantity with surfaces g_upper = z - max and g_lower = z + max.
+int next_mode(int mode, int dir_upper, int dir_lower) {
+  if (dir_upper > 0) return HydraulicActuator::kUpper;   // rose through +max
+  if (dir_lower < 0) return HydraulicActuator::kLower;   // fell through -max
+  if (dir_upper < 0 && mode == HydraulicActuator::kUpper) return HydraulicActuator::kLinear;
+  if (dir_lower > 0 && mode == HydraulicActuator::kLower) return HydraulicActuator::kLinear;
+  return mode;
+}
+}  // namespace
+
+void HydraulicActuator::on_zero_crossing(const BlockContext& ctx, std::span<const int> directions,
+                                         std::span<int> modes) const {
+  modes[0] = next_mode(modes[0], directions[0], directions[1]);
+  if (modes.size() > 1) modes[1] = next_mode(modes[1], directions[2], directions[3]);
+}
+
+AEROBLOCKS_REGISTER_BLOCK(HydraulicActuator);
+
+}  // namespace aeroblocks::blocks

@@ -1,0 +1,111 @@
+#include "blocks/aeroservo/quasi_steady_aero.h"
+
+namespace aeroblocks::blocks {
+
+BlockSchema QuasiSteadyAero::schema() {
+  BlockSchema s;
+  s.type = "aeroservo.quasi_steady_aero";
+  s.summary = "quasi-steady aerodynamic forces of the BACT section at airspeed V (bact.md)";
+  s.description =
+      "q_dyn = rho V^2 / 2 with rho fixed while V varies. alpha = theta + (h' + l theta')/V. "
+      "Ka = q_dyn S [[0, -CL_alpha], [0, c CM_alpha]]; Ca = q_dyn (2S/c) [[-CL_alpha, "
+      "-(l CL_alpha + La (CL_alphadot + CL_q))], [c CM_alpha, c (l CM_alpha + La (CM_alphadot + "
+      "CM_q))]]; Ma = q_dyn (2S/c) [[-CL_alphadot, -l CL_alphadot], [c CM_alphadot, c l "
+      "CM_alphadot]]; Kc = q_dyn S [-CL_delta; c CM_delta]; Cc = q_dyn S [-CL_deltadot; c "
+      "CM_deltadot]. Output Q = (La/V) Ca q' + Ka q + (La/V) Cc delta' + Kc delta, and Ma = "
+      "La^2/V^2 Ma (constant) for the structure, which solves with M - Ma (no algebraic loop). "
+      "The flap inertia Mc delta'' is structural: aeroservo.structure_2dof adds it. Q = {Q_h = -L "
+      "(N), Q_theta = M about the pitch axis (N m)}; h positive down, theta nose-up, delta "
+      "trailing-edge down.";
+  auto geo = [](const char* n) { return std::string("/geometry/") + n + "/value"; };
+  auto der = [](const char* n) { return std::string("/aero_derivatives/") + n + "/value"; };
+  auto coefficient = [&](const char* n, const char* doc, const char* unit) {
+    return number_param(n, doc, unit) | from_reference(der(n));
+  };
+  s.params = {
+      number_param("V", "airspeed (a diagram expression such as \"1.05*V_F\" sweeps it)", "m/s") |
+          above(0.0),
+      number_param("rho", "air density, held constant while V varies (bact.json flow/rho)",
+                   "kg/m^3") |
+          above(0.0) | from_reference("/flow/rho/value"),
+      number_param("c", "chord", "m") | above(0.0) | from_reference(geo("c")),
+      number_param("S", "reference area", "m^2") | above(0.0) | from_reference(geo("S")),
+      number_param("l", "angle-of-attack reference point from the pitch axis (positive aft)", "m") |
+          from_reference(geo("l")),
+      number_param("La", "aerodynamic reference length (c/2)", "m") | above(0.0) |
+          from_reference(geo("La")),
+      coefficient("CL_alpha", "lift slope", "1/rad"),
+      coefficient("CM_alpha", "moment slope about the pitch axis", "1/rad"),
+      coefficient("CL_alphadot", "lift due to alpha' (per La/V)", "1/rad"),
+      coefficient("CM_alphadot", "moment due to alpha' (per La/V)", "1/rad"),
+      coefficient("CL_q", "lift due to pitch rate (per La/V)", "1/rad"),
+      coefficient("CM_q", "moment due to pitch rate (per La/V)", "1/rad"),
+      coefficient("CL_delta", "lift due to flap", "1/rad"),
+      coefficient("CM_delta", "moment due to flap", "1/rad"),
+      coefficient("CL_deltadot", "lift due to flap rate (per La/V)", "1/rad"),
+      coefficient("CM_deltadot", "moment due to flap rate (per La/V)", "1/rad"),
+  };
+  s.inputs = {
+      {"q", "2: h (m), theta (rad)"},
+      {"qdot", "2: h' (m/s), theta' (rad/s)"},
+      {"flap", "3: delta (rad), delta' (rad/s), delta'' (rad/s^2, not used here)"},
+  };
+  s.outputs = {
+      {"Q", "2: {Q_h = -L (N), Q_theta (N m)} without the added-mass term; feedthrough from q, qdot, flap"},
+      {"Ma", "4: added mass La^2/V^2 Ma row-major (kg, kg m, kg m, kg m^2); constant, no feedthrough"},
+  };
+  s.sample_time = "inherited (stateless)";
+  s.example_params = {{"reference", "bact"}, {"V", 114.093}};
+  return s;
+}
+
+QuasiSteadyAero::QuasiSteadyAero(const BlockConfig& config) : Block("aeroservo.quasi_steady_aero") {
+  const auto& p = config.params;
+  const double v = p.number("V"), rho = p.number("rho"), c = p.number("c"), area = p.number("S");
+  const double l = p.number("l"), la = p.number("La");
+  const double cl_a = p.number("CL_alpha"), cm_a = p.number("CM_alpha");
+  const double cl_ad = p.number("CL_alphadot"), cm_ad = p.number("CM_alphadot");
+  const double cl_q = p.number("CL_q"), cm_q = p.number("CM_q");
+  const double q_dyn = 0.5 * rho * v * v;
+
+  stiffness_ << 0.0, -cl_a, 0.0, c * cm_a;
+  stiffness_ *= q_dyn * area;
+  Eigen::Matrix2d ca;
+  ca << -cl_a, -(l * cl_a + la * (cl_ad + cl_q)), c * cm_a, c * (l * cm_a + la * (cm_ad + cm_q));
+  damping_ = (la / v) * q_dyn * (2.0 * area / c) * ca;
+  Eigen::Matrix2d ma;
+  ma << -cl_ad, -l * cl_ad, c * cm_ad, c * l * cm_ad;
+  added_mass_ = (la * la / (v * v)) * q_dyn * (2.0 * area / c) * ma;
+  flap_stiffness_ << -p.number("CL_delta"), c * p.number("CM_delta");
+  flap_stiffness_ *= q_dyn * area;
+  flap_damping_ << -p.number("CL_deltadot"), c * p.number("CM_deltadot");
+  flap_damping_ *= (la / v) * q_dyn * area;
+
+  declare_input("q", 2);
+  declare_input("qdot", 2);
+  declare_input("flap", 3);
+  declare_output("Q", 2, Feedthrough::kAll);
+  declare_output("Ma", 4, Feedthrough::kNone);
+  // Stateless: inherited, so it runs at the rate of the structure that drives it (or is
+  // sampled by the compiler when the diagram gives it a sample_time).
+  declare_sample_time(SampleTime::inherited());
+}
+
+void QuasiSteadyAero::outputs(const BlockContext& ctx, const BlockOutputs& y) const {
+  const Eigen::Map<const Eigen::Vector2d> q(ctx.u[kInQ]);
+  const Eigen::Map<const Eigen::Vector2d> qdot(ctx.u[kInQdot]);
+  const double delta = ctx.u[kInFlap][0], delta_dot = ctx.u[kInFlap][1];
+  const Eigen::Vector2d force = damping_ * qdot + stiffness_ * q + flap_damping_ * delta_dot +
+                                flap_stiffness_ * delta;
+  y[kOutQ][0] = force[0];
+  y[kOutQ][1] = force[1];
+  const auto ma = y[kOutAddedMass];
+  ma[0] = added_mass_(0, 0);
+  ma[1] = added_mass_(0, 1);
+  ma[2] = added_mass_(1, 0);
+  ma[3] = added_mass_(1, 1);
+}
+
+AEROBLOCKS_REGISTER_BLOCK(QuasiSteadyAero);
+
+}  // namespace aeroblocks::blocks
