@@ -1,0 +1,72 @@
+#include "cfd/cases.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace aeroblocks::cfd {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+PitchCaseResult run_pitch_case(const OGrid& grid, double gamma, const PitchCaseSpec& spec, SolverOptions options,
+                               const std::function<void(int, int, const PitchSample&)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  options.x_pivot = spec.pivot;
+  options.x_moment = spec.pivot;
+  EulerSolver solver(grid, {spec.mach, spec.alpha_mean_deg, gamma}, options);
+  PitchCaseResult result;
+  result.initial.run = solver.solve_steady(spec.steady);
+  result.initial.coef = solver.coefficients();
+  result.initial.cells = solver.num_cells();
+  result.initial.seconds = seconds_since(t0);
+
+  const double omega = 2.0 * spec.reduced_frequency * spec.mach;  // V = M, c = 1
+  const double amp = spec.amplitude_deg * kPi / 180.0;
+  const double period = 2.0 * kPi / omega;
+  const double dt = period / spec.steps_per_cycle;
+  const int steps = spec.steps_per_cycle * spec.cycles;
+  result.samples.reserve(steps + 1);
+  result.samples.push_back({0.0, 0.0, spec.alpha_mean_deg, solver.coefficients().cl, solver.coefficients().cm, 0, 0.0});
+  for (int n = 1; n <= steps; ++n) {
+    const double t = n * dt;
+    Motion m;
+    m.theta = amp * std::sin(omega * t);
+    m.thetadot = amp * omega * std::cos(omega * t);
+    const StepResult r = solver.advance(dt, m, spec.step);
+    const auto& c = solver.coefficients();
+    PitchSample s{t, t / period, spec.alpha_mean_deg + m.theta * 180.0 / kPi, c.cl, c.cm, r.subiterations, r.residual_drop};
+    result.samples.push_back(s);
+    if (progress) progress(n, steps, s);
+  }
+  result.seconds = seconds_since(t0);
+  return result;
+}
+
+double critical_cp(double mach, double gamma) {
+  const double m2 = mach * mach;
+  return 2.0 / (gamma * m2) * (std::pow((2.0 + (gamma - 1.0) * m2) / (gamma + 1.0), gamma / (gamma - 1.0)) - 1.0);
+}
+
+ShockPositions find_shocks(const std::vector<SurfacePoint>& cp, double mach, double gamma) {
+  const double cps = critical_cp(mach, gamma);
+  ShockPositions out;
+  for (int side = 0; side < 2; ++side) {
+    std::vector<SurfacePoint> pts;
+    for (const auto& p : cp)
+      if ((side == 0) == (p.y > 0.0)) pts.push_back(p);
+    std::sort(pts.begin(), pts.end(), [](const SurfacePoint& a, const SurfacePoint& b) { return a.x < b.x; });
+    auto& xs = side == 0 ? out.upper : out.lower;
+    for (std::size_t k = 1; k < pts.size(); ++k) {
+      const auto& a = pts[k - 1];
+      const auto& b = pts[k];
+      if (a.x > 0.1 && a.cp < cps && b.cp >= cps) xs.push_back(a.x + (cps - a.cp) / (b.cp - a.cp) * (b.x - a.x));
+    }
+  }
+  return out;
+}
+
+}  // namespace aeroblocks::cfd

@@ -1,0 +1,204 @@
+// 2-D compressible Euler solver: cell-centred finite volume on the O-grid, Roe flux with
+// MUSCL (van Albada) reconstruction of primitive variables, characteristic far field, slip
+// wall with flap transpiration; LU-SGS in pseudo time (local time steps) for steady states
+// and inside BDF2 dual time stepping for unsteady ones. The grid moves rigidly (pitch about
+// a pivot and plunge): normals rotate, areas stay constant and the grid velocity enters the
+// fluxes, so geometric conservation holds exactly.
+//
+// Non-dimensional: chord 1, free-stream density 1 and speed of sound 1 (p_inf = 1/gamma,
+// V_inf = M); time in chords per speed of sound. Velocities are inertial-frame components.
+// Body frame: the grid's coordinates (leading edge at 0, trailing edge at (1, 0)).
+// Sign conventions: plunge h positive down, pitch theta positive nose up, flap delta
+// positive trailing edge down; C_M and the hinge moment C_H positive nose up / trailing edge
+// down (the generalized force of theta and delta).
+//
+// Deterministic for any thread count: the domain is cut into a fixed number of strips
+// (options.chunks, independent of the threads), every face flux is computed once, and all
+// reductions are summed in a fixed order.
+#pragma once
+
+#include <functional>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "cfd/grid.h"
+#include "cfd/thread_pool.h"
+
+namespace aeroblocks::cfd {
+
+struct FlowConditions {
+  double mach = 0.5;
+  double alpha_deg = 0.0;  // free-stream angle of attack (the grid at theta = 0)
+  double gamma = 1.4;
+};
+
+// Rigid motion of the grid and flap deflection at one instant (non-dimensional).
+struct Motion {
+  double h = 0.0, hdot = 0.0;          // plunge (chords), positive down, and its rate
+  double theta = 0.0, thetadot = 0.0;  // pitch (rad), nose up, about (x_pivot, 0)
+  double delta = 0.0, deltadot = 0.0;  // flap (rad), trailing edge down, about (x_hinge, 0)
+};
+
+struct SolverOptions {
+  double x_pivot = 0.25;   // body-frame pitch axis (chords)
+  double x_moment = 0.25;  // C_M reference point (chords)
+  double x_hinge = 0.75;   // flap hinge; faces aft of it are the flap
+  int threads = 0;         // 0: all cores
+  int chunks = 8;          // strips of the implicit sweeps (fixes the result, not the threads)
+  int order = 2;           // 1: first-order upwind, 2: MUSCL
+  double entropy_fix = 0.1;   // Harten delta relative to |q| + a
+  double lusgs_omega = 1.5;   // implicit operator's spectral radius scaling (>= 1)
+  double cfl_start = 5.0;     // pseudo-time CFL ramp: cfl_start * growth^it up to cfl_max
+  double cfl_max = 200.0;
+  double cfl_growth = 1.05;
+  bool wall_is_farfield = false;  // replaces the wall by a far-field boundary (GCL tests)
+  // Far-field free stream corrected by the compressible point vortex of the current lift
+  // (circulation C_L M / 2 at the quarter chord), so a 20-chord far field acts like a
+  // distant one.
+  bool farfield_vortex = true;
+  // Multigrid (FAS, first-order coarse levels, LU-SGS smoother): levels including the fine
+  // grid (1: single grid), each coarsening halving ni and nj while they stay even and
+  // ni >= 16, nj >= 4; cycles per pseudo-iteration level (1: V cycle, 2: W cycle).
+  int multigrid_levels = 4;
+  int multigrid_cycle = 1;
+};
+
+struct Coefficients {
+  double cl = 0.0, cd = 0.0;  // wind axes (free-stream direction)
+  double cm = 0.0;            // about (x_moment, 0), nose up
+  double cm_pivot = 0.0;      // about the pitch axis (x_pivot, 0), nose up
+  double ch = 0.0;            // hinge moment about (x_hinge, 0), trailing edge down, / (q c^2)
+  double fx = 0.0, fy = 0.0;  // force on the body, inertial axes, / (q c)
+};
+
+struct SteadyOptions {
+  int max_iterations = 3000;     // multigrid cycles
+  double residual_drop = 1e-6;  // stop when the density residual fell by this factor
+  int progress_every = 50;
+  // Called every progress_every iterations: iteration, residual drop so far, C_L.
+  std::function<void(int, double, double)> progress;
+};
+
+struct SteadyResult {
+  int iterations = 0;
+  double residual_drop = 1.0;  // final / initial density residual
+  bool converged = false;
+};
+
+struct StepOptions {
+  int max_subiterations = 30;
+  double subiteration_drop = 1e-2;  // pseudo-time residual drop per physical step
+  double cfl = 100.0;
+};
+
+struct StepResult {
+  int subiterations = 0;
+  double residual_drop = 1.0;
+};
+
+struct SurfacePoint {
+  double x = 0.0, y = 0.0;  // body frame (chords)
+  double cp = 0.0;
+};
+
+class EulerSolver {
+ public:
+  EulerSolver(OGrid grid, const FlowConditions& flow, const SolverOptions& options = {});
+  ~EulerSolver();
+
+  const OGrid& grid() const { return grid_; }
+  const FlowConditions& flow() const { return flow_; }
+  const SolverOptions& options() const { return options_; }
+  int num_cells() const { return grid_.num_cells(); }
+  int threads() const { return pool_->size(); }
+  int multigrid_levels() const { return static_cast<int>(levels_.size()); }
+
+  // Uniform free stream everywhere, motion m, time 0.
+  void reset_to_freestream(const Motion& m = {});
+  // Converges the current state to steady flow with the grid held at (or moving with the
+  // constant velocities of) m. Resets the time history: the flow is taken as steady so far.
+  SteadyResult solve_steady(const SteadyOptions& opts, const Motion& m = {});
+
+  // Dual time stepping: one BDF2 physical step of length dt to the motion m (at t + dt).
+  // advance() replaces the current state; advance_into_next() writes a separate next state
+  // that commit_next() swaps in (the current state and its coefficients stay untouched).
+  StepResult advance(double dt, const Motion& m, const StepOptions& opts);
+  StepResult advance_into_next(double dt, const Motion& m, const StepOptions& opts);
+  void commit_next();
+
+  double time() const { return cur_->t; }
+  const Motion& motion() const { return cur_->motion; }
+  // Coefficients of the current state (computed when it was produced).
+  const Coefficients& coefficients() const { return cur_->coef; }
+  // Conserved variables of cell (i, j): rho, rho u, rho v, E.
+  const double* conserved(int i, int j) const { return &cur_->U[4 * (j * grid_.ni + i)]; }
+
+  std::vector<SurfacePoint> surface_cp() const;
+  // Throws std::runtime_error if the file cannot be written.
+  void write_cp_csv(const std::filesystem::path& path) const;
+  void write_vtk(const std::filesystem::path& path) const;
+
+  // One flux evaluation and residual norm of the current state (benchmarks, tests).
+  double residual_norm();
+  // Maximum |U - U_inf| over all cells and components (free-stream preservation tests).
+  double max_deviation_from_freestream() const;
+
+ private:
+  struct FlowState {
+    std::vector<double> U, Un, Unm1;  // current iterate and the two previous time levels
+    std::vector<double> wall_p;       // wall pressure per wall face (for C_p)
+    Motion motion;
+    Coefficients coef;
+    double t = 0.0;
+    double dt_prev = 0.0;  // the previous step's dt (0: history is steady)
+  };
+  // The physical-time term of the dual-time residual (dt <= 0: steady).
+  struct TimeTerm {
+    double dt = 0.0;
+    bool bdf2 = true;
+    const double* Un = nullptr;
+    const double* Unm1 = nullptr;
+  };
+  // One multigrid level: its grid, metrics at the current motion and work arrays. Coarse
+  // levels (first order) also hold their FAS state.
+  struct Level {
+    OGrid grid;
+    int chunks = 1, order = 2, sx = 0;
+    std::vector<double> W;               // primitives with two ghost layers, 4 per cell
+    std::vector<double> Fi, Fj;          // face fluxes (times length), 4 per face
+    std::vector<double> lam_i, lam_j;    // spectral radius times length per face
+    std::vector<double> dU, diag, R, chunk_norm;
+    std::vector<double> nxi, nyi, vgi, nxj, nyj, vgj;  // rotated normals, grid normal speed
+    std::vector<double> wall_nx, wall_ny, wall_vbn;    // transpiration normal, wall speed
+    std::vector<double> wall_x, wall_y;                // inertial wall face midpoints
+    std::vector<char> on_flap;
+    std::vector<double> vortex_x, vortex_y;            // far-field velocity per unit circulation
+    std::vector<double> U, U0, Un, Unm1, forcing;      // coarse levels only
+  };
+
+  void make_level(OGrid grid, int order);
+  void set_motion(const Motion& m);
+  void set_level_motion(Level& L, const Motion& m);
+  void evaluate_fluxes(Level& L, const double* U);
+  void assemble_residual(const Level& L, const double* U, const TimeTerm& tt, const double* forcing, double* R);
+  // One LU-SGS pseudo-time iteration on U; returns the residual norm before the update.
+  double implicit_iteration(Level& L, double* U, const TimeTerm& tt, const double* forcing, double cfl);
+  // One FAS multigrid cycle from level l (a single LU-SGS iteration with one level).
+  double cycle(int l, double* U, const TimeTerm& tt, const double* forcing, double cfl);
+  void restrict_average(const Level& fine, const double* Uf, Level& coarse, double* Uc) const;
+  void restrict_history(const FlowState& s);
+  void compute_coefficients(FlowState& s) const;
+  StepResult run_dual_time(FlowState& next, double dt, const Motion& m, const StepOptions& opts);
+  void freestream(double* u4) const;
+
+  OGrid grid_;
+  FlowConditions flow_;
+  SolverOptions options_;
+  std::unique_ptr<ThreadPool> pool_;
+  std::unique_ptr<FlowState> cur_, next_;
+  std::vector<std::unique_ptr<Level>> levels_;
+  double circulation_ = 0.0;  // of the far-field vortex, from the last fine-level fluxes
+};
+
+}  // namespace aeroblocks::cfd

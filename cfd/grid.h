@@ -1,0 +1,64 @@
+// Structured O-grid around an airfoil, in the body frame (chord 1, leading edge at the
+// origin), with the finite-volume metrics the solver needs.
+//
+// Construction: elliptic coordinates (mu, phi) of the chord slit,
+//   E(mu, phi) = (1/2 + 1/2 cosh(mu) cos(phi), 1/2 sinh(mu) sin(phi)),
+// are orthogonal and cluster naturally at the leading and trailing edges; the airfoil's
+// thickness is added as a correction that decays away from the wall:
+//   P(i, j) = E(mu_j, phi_i) + (X_wall(phi_i) - E(0, phi_i)) exp(-mu_j / mu_0),
+// with X_wall the surface point at chord station x = (1 + cos(phi)) / 2 (upper side for
+// phi in [0, pi]). mu_j is stretched geometrically from the wall spacing to the far field,
+// the ellipse mu_max with semi-major axis R (a circle of radius R to 1/(8 R^2) relative).
+//
+// Indices: i = 0..ni-1 around the airfoil (counterclockwise: trailing edge, upper side,
+// leading edge, lower side; periodic), j = 0..nj-1 from the wall outwards. Node (i, j) with
+// j = 0..nj (j = 0 on the wall, j = nj on the far field). Cell (i, j) has nodes (i, j),
+// (i+1, j), (i+1, j+1), (i, j+1).
+#pragma once
+
+#include <vector>
+
+#include "cfd/airfoil.h"
+
+namespace aeroblocks::cfd {
+
+struct GridSpec {
+  int ni = 160;                   // cells around the airfoil
+  int nj = 64;                    // cells from the wall to the far field
+  double farfield_radius = 20.0;  // chords
+  double wall_spacing = 0.0;      // first cell height at mid-chord (chords); 0: pi / (2 ni)
+  // Tangential clustering a in (-1, 1): phi = psi - a sin(2 psi) / 2 with psi uniform;
+  // a > 0 clusters more at the leading and trailing edges than the cosine rule, a < 0 less.
+  double tangential_clustering = 0.0;
+};
+
+struct OGrid {
+  int ni = 0, nj = 0;
+  double farfield_radius = 0.0;
+  // Nodes, (ni + 1) x (nj + 1), index j * (ni + 1) + i; column ni repeats column 0.
+  std::vector<double> node_x, node_y;
+  // Cells, index j * ni + i.
+  std::vector<double> area, cell_x, cell_y;
+  // i-faces (between cells i-1 and i of row j; normal towards +i), (ni + 1) per row,
+  // index j * (ni + 1) + i; face ni repeats face 0. Unit normal, length, midpoint.
+  std::vector<double> fi_nx, fi_ny, fi_len, fi_x, fi_y;
+  // j-faces (between cells j-1 and j of column i; normal towards +j, into the fluid on the
+  // wall j = 0), (nj + 1) per column, index j * ni + i.
+  std::vector<double> fj_nx, fj_ny, fj_len, fj_x, fj_y;
+
+  int num_cells() const { return ni * nj; }
+  double node_xi(int i, int j) const { return node_x[j * (ni + 1) + i]; }
+  double node_yi(int i, int j) const { return node_y[j * (ni + 1) + i]; }
+};
+
+// Throws std::invalid_argument for impossible specifications or a folded grid.
+OGrid make_ogrid(const Airfoil& airfoil, const GridSpec& spec);
+
+// Areas, centroids and face metrics from the nodes (ni, nj, node_x, node_y set).
+// Throws std::invalid_argument for a folded cell.
+void compute_metrics(OGrid& grid);
+
+// Every other node line: the next multigrid level (ni and nj must be even).
+OGrid coarsen(const OGrid& fine);
+
+}  // namespace aeroblocks::cfd
