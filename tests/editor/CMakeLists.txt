@@ -10,3 +10,16 @@ if(TARGET aeroblocks_plot)
   endif()
   aeroblocks_add_test(plot_tests plot_test.cc LIBS ${plot_test_libs})
 endif()
+
+# The editing layer: diagram_edit, describe, dot and the CLI11 commands, compiled into the
+# test itself.
+set(editor_sources
+  ${EDITOR_CLI_DIR}/diagram_edit.cc
+  ${EDITOR_CLI_DIR}/describe.cc
+  ${EDITOR_CLI_DIR}/dot.cc
+  ${EDITOR_CLI_DIR}/edit_commands.cc)
+set(editor_test_libs CLI11::CLI11)
+if(TARGET aeroblocks_plot)
+  list(APPEND editor_test_libs aeroblocks_plot)
+endif()
+aeroblocks_add_test(editor_tests edit_test.cc describe_test.cc dot_test.cc ${editor_sources} LIBS ${editor_test_libs})

@@ -1,0 +1,971 @@
+#include "editor-cli/diagram_edit.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <random>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "runtime/core/errors.h"
+#include "runtime/core/params.h"
+#include "runtime/core/registry.h"
+
+#if __has_include("runtime/graph/compiler.h")
+#include "runtime/graph/compiler.h"
+#define AEROBLOCKS_EDIT_HAVE_COMPILER 1
+#endif
+
+namespace aeroblocks::edit {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+const std::regex& identifier_pattern() {
+  static const std::regex re("^[A-Za-z_][A-Za-z0-9_]*$");
+  return re;
+}
+bool is_identifier(const std::string& s) { return std::regex_match(s, identifier_pattern()); }
+
+// The members a diagram may have, and those of its sections (as the JSON Schema says).
+const std::vector<std::string> kTopLevelKeys = {"format", "name",   "description", "time",   "solver", "parameters",
+                                                "blocks", "links",  "record",      "output", "layout"};
+const std::vector<std::string> kTimeKeys = {"start", "stop", "tick"};
+const std::vector<std::string> kSolverKeys = {"method", "rtol", "atol", "max_step", "step"};
+const std::vector<std::string> kSolverMethods = {"auto", "cvode-bdf", "cvode-adams", "rk4", "exact-lti"};
+const std::vector<std::string> kOutputKeys = {"period"};
+const std::vector<std::string> kBlockKeys = {"id", "type", "params", "sample_time", "remote", "description"};
+
+std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+std::string quoted_list(const std::vector<std::string>& items) {
+  std::vector<std::string> q;
+  for (const auto& s : items) q.push_back("'" + s + "'");
+  return q.empty() ? "none" : join(q);
+}
+
+[[noreturn]] void refuse(const std::string& file, const std::string& block, const std::string& field,
+                         const std::string& message) {
+  throw InputError(ErrorLocation{file, block, field}, message);
+}
+
+// ---- canonical formatting ----------------------------------------------------------
+
+constexpr std::size_t kLineWidth = 100;
+
+bool all_scalars(const Document& v) {
+  return std::all_of(v.begin(), v.end(), [](const Document& e) { return !e.is_structured(); });
+}
+
+// Containers printed on one line when they fit: arrays of numbers and strings, matrices
+// (arrays of such arrays), and objects whose values are scalars, arrays of scalars or matrices.
+bool may_inline(const Document& v) {
+  if (v.empty()) return true;
+  if (v.is_array()) {
+    return all_scalars(v) ||
+           std::all_of(v.begin(), v.end(), [](const Document& e) { return e.is_array() && all_scalars(e); });
+  }
+  const auto matrix = [](const Document& e) {
+    return std::all_of(e.begin(), e.end(), [](const Document& row) { return row.is_array() && all_scalars(row); });
+  };
+  return std::all_of(v.begin(), v.end(), [&](const Document& e) {
+    return !e.is_structured() || (e.is_array() && (all_scalars(e) || matrix(e)));
+  });
+}
+
+std::string inline_text(const Document& v) {
+  if (!v.is_structured()) return v.dump();
+  if (v.empty()) return v.is_array() ? "[]" : "{}";
+  std::string out = v.is_array() ? "[" : "{";
+  bool first = true;
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    if (!first) out += ", ";
+    first = false;
+    if (v.is_object()) out += json(it.key()).dump() + ": ";
+    out += inline_text(*it);
+  }
+  return out + (v.is_array() ? "]" : "}");
+}
+
+void write_value(const Document& v, std::size_t indent, std::size_t prefix, bool allow_inline, std::string& out) {
+  if (!v.is_structured()) {
+    out += v.dump();
+    return;
+  }
+  if (v.empty() || (allow_inline && may_inline(v))) {
+    const std::string text = inline_text(v);
+    if (v.empty() || indent + prefix + text.size() + 1 <= kLineWidth) {
+      out += text;
+      return;
+    }
+  }
+  const std::string pad(indent + 2, ' ');
+  out += v.is_array() ? "[\n" : "{\n";
+  bool first = true;
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    if (!first) out += ",\n";
+    first = false;
+    out += pad;
+    std::size_t key_width = 0;
+    if (v.is_object()) {
+      const std::string key = json(it.key()).dump() + ": ";
+      out += key;
+      key_width = key.size();
+    }
+    // A block is always spread over lines, so that editing one of its members changes
+    // one line and the blocks of a file look alike.
+    const bool is_block = indent == 2 && v.is_array() && it->is_object() && it->contains("type");
+    write_value(*it, indent + 2, key_width, !is_block, out);
+  }
+  out += "\n" + std::string(indent, ' ') + (v.is_array() ? "]" : "}");
+}
+
+// ---- values -----------------------------------------------------------------------
+
+double number_or_expression(const Document& v, const ExpressionEvaluator& eval) {
+  if (v.is_number()) return v.get<double>();
+  if (v.is_string()) return eval.evaluate(v.get<std::string>());  // std::invalid_argument
+  throw std::invalid_argument("expected a number or an expression string, got " + v.dump());
+}
+
+// ---- validation ---------------------------------------------------------------------
+
+class Checker {
+ public:
+  Checker(const Document& doc, std::string file) : doc_(doc), file_(std::move(file)) {}
+
+  std::vector<Problem> run() {
+    if (!doc_.is_object()) {
+      add("", "", "expected a JSON object: a diagram in format \"aeroblocks/1\"");
+      return problems_;
+    }
+    check_top_level();
+    check_parameters();
+    check_section("time", kTimeKeys);
+    check_section("solver", kSolverKeys);
+    check_section("output", kOutputKeys);
+    check_blocks();
+    check_links();
+    check_records();
+    return problems_;
+  }
+
+ private:
+  void add(const std::string& block, const std::string& field, const std::string& message) {
+    problems_.push_back(Problem{ErrorLocation{file_, block, field}.format(message)});
+  }
+
+  void check_top_level() {
+    if (!doc_.contains("format")) add("", "format", "missing: expected \"format\": \"aeroblocks/1\"");
+    else if (doc_["format"] != "aeroblocks/1") add("", "format", "expected \"aeroblocks/1\", got " + doc_["format"].dump());
+    for (auto it = doc_.begin(); it != doc_.end(); ++it) {
+      if (std::find(kTopLevelKeys.begin(), kTopLevelKeys.end(), it.key()) == kTopLevelKeys.end())
+        add("", it.key(), "unknown member of a diagram" + did_you_mean(it.key(), kTopLevelKeys) +
+                              "; a diagram has: " + join(kTopLevelKeys));
+    }
+    for (const char* key : {"name", "description"})
+      if (doc_.contains(key) && !doc_[key].is_string()) add("", key, "expected a string");
+    for (const char* key : {"blocks", "links", "record"})
+      if (doc_.contains(key) && !doc_[key].is_array()) add("", key, "expected an array");
+  }
+
+  void check_parameters() {
+    if (!doc_.contains("parameters")) return;
+    const Document& p = doc_["parameters"];
+    if (!p.is_object()) {
+      add("", "parameters", "expected an object of name: number (or expression) pairs");
+      return;
+    }
+    for (auto it = p.begin(); it != p.end(); ++it) {
+      const std::string field = "parameters/" + it.key();
+      if (!is_identifier(it.key())) {
+        add("", field, "expected a name made of letters, digits and _ (usable in expressions)");
+        continue;
+      }
+      try {
+        env_.expressions.set(it.key(), number_or_expression(*it, env_.expressions));
+      } catch (const std::invalid_argument& e) {
+        add("", field, e.what());
+      }
+    }
+  }
+
+  void check_section(const std::string& name, const std::vector<std::string>& keys) {
+    if (!doc_.contains(name)) return;
+    const Document& s = doc_[name];
+    if (!s.is_object()) {
+      add("", name, "expected an object with: " + join(keys));
+      return;
+    }
+    for (auto it = s.begin(); it != s.end(); ++it) {
+      const std::string field = name + "/" + it.key();
+      if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
+        add("", field, "unknown setting" + did_you_mean(it.key(), keys) + "; " + name + " has: " + join(keys));
+        continue;
+      }
+      if (name == "solver" && it.key() == "method") {
+        if (!it->is_string() || std::find(kSolverMethods.begin(), kSolverMethods.end(), it->get<std::string>()) ==
+                                     kSolverMethods.end())
+          add("", field, "expected one of " + join(kSolverMethods) + ", got " + it->dump());
+        continue;
+      }
+      try {
+        const double v = number_or_expression(*it, env_.expressions);
+        const bool may_be_zero = it.key() == "start" || it.key() == "max_step";
+        if (may_be_zero ? v < 0 : !(v > 0))
+          add("", field, std::string("expected a ") + (may_be_zero ? "non-negative" : "positive") + " number");
+      } catch (const std::invalid_argument& e) {
+        add("", field, e.what());
+      }
+    }
+  }
+
+  std::optional<SampleTime> sample_time_of(const Document& b, const std::string& id) {
+    if (!b.contains("sample_time")) return std::nullopt;
+    const Document& st = b["sample_time"];
+    if (!st.is_object() || !st.contains("period")) {
+      add(id, "sample_time", "expected {\"period\": P} or {\"period\": P, \"offset\": O}");
+      return std::nullopt;
+    }
+    for (auto it = st.begin(); it != st.end(); ++it)
+      if (it.key() != "period" && it.key() != "offset")
+        add(id, "sample_time/" + it.key(), "unknown member; a sample_time has: period, offset");
+    try {
+      const double period = number_or_expression(st["period"], env_.expressions);
+      const double offset = st.contains("offset") ? number_or_expression(st["offset"], env_.expressions) : 0.0;
+      if (!(period > 0)) {
+        add(id, "sample_time/period", "expected a positive period in seconds");
+        return std::nullopt;
+      }
+      if (offset < 0 || offset >= period) {
+        add(id, "sample_time/offset", "expected 0 <= offset < period");
+        return std::nullopt;
+      }
+      return SampleTime::discrete(period, offset);
+    } catch (const std::invalid_argument& e) {
+      add(id, "sample_time", e.what());
+      return std::nullopt;
+    }
+  }
+
+  void check_blocks() {
+    if (!doc_.contains("blocks") || !doc_["blocks"].is_array()) return;
+    env_.file = file_;
+    env_.diagram_dir = fs::path(file_).parent_path();
+#ifdef AEROBLOCKS_DATA_DIR
+    env_.data_dirs = {AEROBLOCKS_DATA_DIR};
+#endif
+    std::size_t index = 0;
+    for (const auto& b : doc_["blocks"]) {
+      const std::string where = "blocks/" + std::to_string(index++);
+      if (!b.is_object() || !b.contains("id") || !b["id"].is_string()) {
+        add("", where, "expected a block: {\"id\": ..., \"type\": ..., \"params\": {...}}");
+        continue;
+      }
+      const std::string id = b["id"].get<std::string>();
+      if (!is_identifier(id)) add(id, "id", "expected a letter or _, then letters, digits or _");
+      if (!ids_.insert(id).second) {
+        add(id, "id", "duplicate block id");
+        continue;
+      }
+      for (auto it = b.begin(); it != b.end(); ++it)
+        if (std::find(kBlockKeys.begin(), kBlockKeys.end(), it.key()) == kBlockKeys.end())
+          add(id, it.key(), "unknown member of a block" + did_you_mean(it.key(), kBlockKeys) + "; a block has: " +
+                                join(kBlockKeys));
+      if (!b.contains("type") || !b["type"].is_string()) {
+        add(id, "type", "expected a block type name such as \"math.gain\"");
+        continue;
+      }
+      if (b.contains("params") && !b["params"].is_object()) {
+        add(id, "params", "expected an object of name: value pairs");
+        continue;
+      }
+      const auto st = sample_time_of(b, id);
+      try {
+        blocks_[id] = instantiate_block(b["type"].get<std::string>(), b.value("params", json::object()), env_, id, st);
+      } catch (const InputError& e) {
+        problems_.push_back(Problem{e.what()});
+      } catch (const std::exception& e) {
+        add(id, "params", std::string("cannot build the block: ") + e.what());
+      }
+    }
+  }
+
+  // The instantiated block named by a port reference, or null (with a problem added).
+  const Block* block_for(const std::string& text, const std::string& field, PortName* port) {
+    const auto dot = text.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == text.size()) {
+      add("", field, "expected \"block.port\", got \"" + text + "\"");
+      return nullptr;
+    }
+    *port = {text.substr(0, dot), text.substr(dot + 1)};
+    if (!ids_.count(port->block)) {
+      add("", field, "no block with id '" + port->block + "'" +
+                         did_you_mean(port->block, std::vector<std::string>(ids_.begin(), ids_.end())));
+      return nullptr;
+    }
+    auto it = blocks_.find(port->block);
+    return it == blocks_.end() ? nullptr : it->second.get();  // a broken block was reported already
+  }
+
+  void check_links() {
+    if (!doc_.contains("links") || !doc_["links"].is_array()) return;
+    std::map<std::string, std::string> driver;  // "b.u" -> "a.y"
+    std::size_t index = 0;
+    for (const auto& l : doc_["links"]) {
+      const std::string where = "links/" + std::to_string(index++);
+      if (!l.is_object() || !l.contains("from") || !l.contains("to") || !l["from"].is_string() || !l["to"].is_string()) {
+        add("", where, "expected a link: {\"from\": \"block.port\", \"to\": \"block.port\"}");
+        continue;
+      }
+      PortName from, to;
+      const Block* src = block_for(l["from"].get<std::string>(), where + "/from", &from);
+      const Block* dst = block_for(l["to"].get<std::string>(), where + "/to", &to);
+      int out = -1, in = -1;
+      if (src) {
+        out = src->output_index(from.port);
+        if (out < 0) add(from.block, where + "/from", "no output port '" + from.port + "'" + port_hint(*src, from.port, false));
+      }
+      if (dst) {
+        in = dst->input_index(to.port);
+        if (in < 0) add(to.block, where + "/to", "no input port '" + to.port + "'" + port_hint(*dst, to.port, true));
+      }
+      const auto [it, fresh] = driver.emplace(to.text(), from.text());
+      if (!fresh && (dst == nullptr || in >= 0)) {
+        add(to.block, where + "/to", "input '" + to.port + "' has two drivers: " + it->second + " and " + from.text());
+      }
+      if (out >= 0 && in >= 0) {
+        const int w_out = src->outputs_decl()[out].width;
+        const int w_in = dst->inputs()[in].width;
+        if (w_out >= 0 && w_in >= 0 && w_out != w_in)
+          add(to.block, where + "/to", "width mismatch: " + from.text() + " has width " + std::to_string(w_out) +
+                                           " but input '" + to.port + "' expects " + std::to_string(w_in));
+      }
+    }
+  }
+
+  void check_records() {
+    if (!doc_.contains("record") || !doc_["record"].is_array()) return;
+    std::set<std::string> names;
+    std::size_t index = 0;
+    for (const auto& r : doc_["record"]) {
+      const std::string where = "record/" + std::to_string(index++);
+      if (!r.is_object() || !r.contains("signal") || !r["signal"].is_string()) {
+        add("", where, "expected {\"signal\": \"block.port\"} with an optional \"name\"");
+        continue;
+      }
+      PortName port;
+      const Block* b = block_for(r["signal"].get<std::string>(), where + "/signal", &port);
+      int out = -1;
+      if (b) {
+        out = b->output_index(port.port);
+        if (out < 0) add(port.block, where + "/signal", "no output port '" + port.port + "'" + port_hint(*b, port.port, false));
+      }
+      if (!r.contains("name")) continue;
+      const Document& n = r["name"];
+      std::vector<std::string> given;
+      if (n.is_string()) given = {n.get<std::string>()};
+      else if (n.is_array() && std::all_of(n.begin(), n.end(), [](const Document& e) { return e.is_string(); }))
+        for (const auto& e : n) given.push_back(e.get<std::string>());
+      else {
+        add(port.block, where + "/name", "expected a name or a list of names (one per element)");
+        continue;
+      }
+      if (out >= 0 && n.is_array()) {
+        const int w = b->outputs_decl()[out].width;
+        if (w >= 0 && static_cast<int>(given.size()) != w)
+          add(port.block, where + "/name", std::to_string(given.size()) + " names for a signal of width " + std::to_string(w));
+      }
+      for (const auto& g : given)
+        if (!names.insert(g).second) add(port.block, where + "/name", "the name '" + g + "' is recorded twice");
+    }
+  }
+
+ public:
+  static std::string port_hint(const Block& b, const std::string& name, bool input) {
+    std::vector<std::string> same, other;
+    for (const auto& p : b.inputs()) (input ? same : other).push_back(p.name);
+    for (const auto& p : b.outputs_decl()) (input ? other : same).push_back(p.name);
+    std::string hint = did_you_mean(name, same);
+    if (std::find(other.begin(), other.end(), name) != other.end())
+      hint += std::string("; '") + name + "' is an " + (input ? "output" : "input");
+    return hint + "; " + (input ? "inputs" : "outputs") + " of " + b.type() + ": " + (same.empty() ? "none" : join(same));
+  }
+
+ private:
+  const Document& doc_;
+  std::string file_;
+  std::vector<Problem> problems_;
+  ParamEnvironment env_;
+  std::set<std::string> ids_;
+  std::map<std::string, std::unique_ptr<Block>> blocks_;
+};
+
+// ---- document helpers ----------------------------------------------------------------
+
+Document& array_member(Document& doc, const char* key) {
+  if (!doc.contains(key) || !doc[key].is_array()) doc[key] = Document::array();
+  return doc[key];
+}
+
+ParamEnvironment environment_of(const Document& doc, const std::string& file) {
+  ParamEnvironment env;
+  env.file = file;
+  env.diagram_dir = fs::path(file).parent_path();
+#ifdef AEROBLOCKS_DATA_DIR
+  env.data_dirs = {AEROBLOCKS_DATA_DIR};
+#endif
+  if (doc.contains("parameters") && doc["parameters"].is_object()) {
+    for (auto it = doc["parameters"].begin(); it != doc["parameters"].end(); ++it) {
+      try {
+        env.expressions.set(it.key(), number_or_expression(*it, env.expressions));
+      } catch (const std::invalid_argument&) {
+        // reported by validation
+      }
+    }
+  }
+  return env;
+}
+
+std::vector<std::string> block_ids(const Document& doc) {
+  std::vector<std::string> ids;
+  if (doc.contains("blocks") && doc["blocks"].is_array())
+    for (const auto& b : doc["blocks"])
+      if (b.is_object() && b.contains("id") && b["id"].is_string()) ids.push_back(b["id"].get<std::string>());
+  return ids;
+}
+
+// Builds the block with this id as the file describes it, for its port declarations.
+std::unique_ptr<Block> build_block(const Document& doc, const Document& b, const std::string& file) {
+  const std::string id = b["id"].get<std::string>();
+  std::optional<SampleTime> st;
+  const ParamEnvironment env = environment_of(doc, file);
+  if (b.contains("sample_time") && b["sample_time"].is_object() && b["sample_time"].contains("period")) {
+    try {
+      const double period = number_or_expression(b["sample_time"]["period"], env.expressions);
+      const double offset = b["sample_time"].contains("offset")
+                                ? number_or_expression(b["sample_time"]["offset"], env.expressions)
+                                : 0.0;
+      st = SampleTime::discrete(period, offset);
+    } catch (const std::invalid_argument& e) {
+      refuse(file, id, "sample_time", e.what());
+    }
+  }
+  return instantiate_block(b.value("type", ""), b.value("params", json::object()), env, id, st);
+}
+
+void check_new_id(const Document& doc, const std::string& id, const std::string& file) {
+  if (!is_identifier(id)) refuse(file, id, "id", "expected a letter or _, then letters, digits or _");
+  if (is_reserved_id(id))
+    refuse(file, id, "id", "'" + id + "' names a section of the file (`set FILE " + id + ".KEY=V`); choose another id");
+  for (const auto& b : doc.value("blocks", Document::array())) {
+    if (b.is_object() && b.value("id", "") == id)
+      refuse(file, id, "id", "a block with this id already exists (" + b.value("type", std::string("?")) +
+                                 "); choose another id, or `rm` it first");
+  }
+}
+
+std::pair<std::string, std::string> split_assignment(const std::string& text, const std::string& file,
+                                                     const std::string& field, const std::string& shape) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) refuse(file, "", field, "expected " + shape + ", got \"" + text + "\"");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+}  // namespace
+
+// ---- public functions --------------------------------------------------------------------
+
+PortName parse_port(const std::string& text, const std::string& file, const std::string& field) {
+  const auto dot = text.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == text.size() || text.find('.', dot + 1) != std::string::npos)
+    refuse(file, "", field, "expected BLOCK.PORT (e.g. gain.y), got \"" + text + "\"");
+  return {text.substr(0, dot), text.substr(dot + 1)};
+}
+
+Document parse_value(const std::string& text) {
+  try {
+    return Document::parse(text);
+  } catch (const json::exception&) {
+    return text;
+  }
+}
+
+Document parse_sample_time(const std::string& text, const std::string& file, const std::string& block) {
+  std::vector<std::string> parts(1);
+  for (char c : text) {
+    if (c == ',') parts.emplace_back();
+    else if (c != ' ') parts.back() += c;
+  }
+  if (parts.empty() || parts.size() > 2 || parts[0].empty() || (parts.size() == 2 && parts[1].empty()))
+    refuse(file, block, "sample_time", "expected PERIOD or PERIOD,OFFSET in seconds (e.g. 0.005 or 0.01,0.002), got \"" + text + "\"");
+  Document st = Document::object();
+  const char* names[] = {"period", "offset"};
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    Document v = parse_value(parts[i]);
+    if (!v.is_number() && !v.is_string())
+      refuse(file, block, std::string("sample_time/") + names[i], "expected a number or an expression, got " + parts[i]);
+    st[names[i]] = v;
+  }
+  if (st["period"].is_number() && !(st["period"].get<double>() > 0))
+    refuse(file, block, "sample_time/period", "expected a positive period in seconds");
+  if (st.contains("offset") && st["offset"].is_number() && st["period"].is_number()) {
+    const double o = st["offset"].get<double>(), p = st["period"].get<double>();
+    if (o < 0 || o >= p) refuse(file, block, "sample_time/offset", "expected 0 <= offset < period");
+  }
+  return st;
+}
+
+std::string format_document(const Document& doc) {
+  std::string out;
+  write_value(doc, 0, 0, false, out);
+  return out + "\n";
+}
+
+Document read_document(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) refuse(path.string(), "", "", "cannot open the file (create one with `aeroblocks new " + path.string() + "`)");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  try {
+    return Document::parse(text);
+  } catch (const json::parse_error& e) {
+    const std::size_t upto = std::min<std::size_t>(e.byte, text.size());
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(upto), '\n');
+    refuse(path.string(), "", "", "invalid JSON near line " + std::to_string(line) + ": " + e.what());
+  }
+}
+
+void write_atomically(const fs::path& path, const std::string& text) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::random_device rd;
+  const fs::path temp = dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                               std::to_string(rd() % 1000000));
+  auto fail = [&](const std::string& what) {
+    const std::string reason = std::strerror(errno);
+    ::unlink(temp.c_str());
+    throw RunError(path.string() + ": " + what + ": " + reason + " (the file is unchanged)");
+  };
+  mode_t mode = 0666;  // the umask applies to a new file
+  struct stat old {};
+  const bool existed = ::stat(path.c_str(), &old) == 0;
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, mode);
+  if (fd < 0) fail("cannot create a temporary file next to it");
+  if (existed && ::fchmod(fd, old.st_mode & 07777) != 0) {
+    ::close(fd);
+    fail("cannot copy the permissions");
+  }
+  std::size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      ::close(fd);
+      fail("cannot write");
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    fail("cannot flush");
+  }
+  if (::close(fd) != 0) fail("cannot close");
+  if (::rename(temp.c_str(), path.c_str()) != 0) fail("cannot replace the file");
+}
+
+std::vector<Problem> check_structure(const Document& doc, const std::string& file) {
+  return Checker(doc, file).run();
+}
+
+std::vector<Problem> validate_document(const Document& doc, const std::string& file) {
+  std::vector<Problem> problems = check_structure(doc, file);
+#ifdef AEROBLOCKS_EDIT_HAVE_COMPILER
+  if (problems.empty()) {
+    try {
+      try {
+        compile_diagram(parse_diagram(doc, file), CompileOptions{.allow_unconnected_inputs = true});
+      } catch (const InputError& e) {
+        // A recorded signal whose width is not resolved yet (its drivers are not connected)
+        // has width 0 for the compiler: not an error while editing. Check the rest without
+        // the records (their ports and names were checked above).
+        if (e.bare_message().find("signal of width 0") == std::string::npos) throw;
+        Document without = doc;
+        without.erase("record");
+        compile_diagram(parse_diagram(without, file), CompileOptions{.allow_unconnected_inputs = true});
+      }
+    } catch (const InputError& e) {
+      problems.push_back(Problem{e.what()});
+    } catch (const std::exception& e) {
+      problems.push_back(Problem{ErrorLocation{file, "", ""}.format(std::string("the compiler failed: ") + e.what())});
+    }
+  }
+#endif
+  return problems;
+}
+
+Document new_document(const std::string& name) {
+  Document doc = Document::object();
+  doc["format"] = "aeroblocks/1";
+  doc["name"] = name;
+  doc["time"] = {{"start", 0}, {"stop", 10}};
+  doc["solver"] = {{"method", "auto"}, {"rtol", 1e-6}, {"atol", 1e-8}};
+  doc["parameters"] = Document::object();
+  doc["blocks"] = Document::array();
+  doc["links"] = Document::array();
+  doc["record"] = Document::array();
+  return doc;
+}
+
+bool is_reserved_id(const std::string& id) { return id == "solver" || id == "time" || id == "output"; }
+
+// ---- the editor --------------------------------------------------------------------------
+
+DiagramEditor::DiagramEditor(Document doc, std::string file)
+    : doc_(std::move(doc)), file_(std::move(file)), problems_before_(validate_document(doc_, file_)) {}
+
+void DiagramEditor::apply(const std::function<void(Document&)>& change) {
+  Document copy = doc_;
+  change(copy);
+  const auto problems = validate_document(copy, file_);
+  std::vector<Problem> fresh;
+  for (const auto& p : problems)
+    if (std::find(problems_before_.begin(), problems_before_.end(), p) == problems_before_.end()) fresh.push_back(p);
+  if (!fresh.empty()) {
+    std::string message = fresh.front().message;
+    if (fresh.size() > 1) message += " (and " + std::to_string(fresh.size() - 1) + " more problems)";
+    throw InputError(message);
+  }
+  doc_ = std::move(copy);
+  problems_before_ = problems;  // what is left of the old problems
+}
+
+Document& DiagramEditor::block_of(Document& doc, const std::string& id, const std::string& field) const {
+  if (doc.contains("blocks") && doc["blocks"].is_array())
+    for (auto& b : doc["blocks"])
+      if (b.is_object() && b.value("id", "") == id) return b;
+  refuse(file_, id, field, "no block with id '" + id + "'" + did_you_mean(id, block_ids(doc)) +
+                               "; blocks: " + quoted_list(block_ids(doc)));
+}
+
+void DiagramEditor::add_block(const std::string& type, const std::string& id, const std::vector<std::string>& params,
+                              const std::optional<std::string>& sample_time) {
+  check_new_id(doc_, id, file_);
+  const auto& registry = BlockRegistry::global();
+  const auto* entry = registry.find(type);
+  if (!entry)
+    refuse(file_, id, "type", "unknown block type '" + type + "'" + did_you_mean(type, registry.types()) +
+                                  "; `aeroblocks blocks` lists them");
+  Document values = Document::object();
+  for (const auto& p : params) {
+    const auto [name, text] = split_assignment(p, file_, "--param", "NAME=VALUE");
+    if (values.contains(name)) refuse(file_, id, name, "given twice");
+    values[name] = parse_value(text);
+  }
+  Document block = Document::object();
+  block["id"] = id;
+  block["type"] = type;
+  block["params"] = values;
+  if (sample_time) block["sample_time"] = parse_sample_time(*sample_time, file_, id);
+  // Instantiating names the parameter at fault (unknown, ill-typed, out of range, missing).
+  Document probe = doc_;
+  array_member(probe, "blocks").push_back(block);
+  build_block(probe, block, file_);
+  apply([&](Document& doc) { array_member(doc, "blocks").push_back(block); });
+}
+
+void DiagramEditor::connect(const std::string& source, const std::string& destination) {
+  const PortName from = parse_port(source, file_, "SRC.PORT");
+  const PortName to = parse_port(destination, file_, "DST.PORT");
+  Document& src_json = block_of(doc_, from.block, "SRC.PORT");
+  Document& dst_json = block_of(doc_, to.block, "DST.PORT");
+  const auto src = build_block(doc_, src_json, file_);
+  const auto dst = build_block(doc_, dst_json, file_);
+  if (src->output_index(from.port) < 0)
+    refuse(file_, from.block, from.port, "no output port '" + from.port + "'" + Checker::port_hint(*src, from.port, false) +
+                                             " (a link goes from an output to an input)");
+  if (dst->input_index(to.port) < 0)
+    refuse(file_, to.block, to.port, "no input port '" + to.port + "'" + Checker::port_hint(*dst, to.port, true) +
+                                         " (a link goes from an output to an input)");
+  for (const auto& l : doc_.value("links", Document::array())) {
+    if (l.is_object() && l.value("to", "") == to.text())
+      refuse(file_, to.block, to.port, "input '" + to.port + "' is already driven by " + l.value("from", std::string("?")) +
+                                           "; an input has one driver (`disconnect " + file_ + " " + to.text() + "` first)");
+  }
+  apply([&](Document& doc) {
+    Document link = Document::object();
+    link["from"] = from.text();
+    link["to"] = to.text();
+    array_member(doc, "links").push_back(link);
+  });
+}
+
+std::string DiagramEditor::disconnect(const std::string& destination) {
+  const PortName to = parse_port(destination, file_, "DST.PORT");
+  block_of(doc_, to.block, "DST.PORT");
+  std::string removed;
+  apply([&](Document& doc) {
+    auto& links = array_member(doc, "links");
+    for (auto it = links.begin(); it != links.end(); ++it) {
+      if (it->is_object() && it->value("to", "") == to.text()) {
+        removed = it->value("from", std::string("?")) + " -> " + to.text();
+        links.erase(it);
+        return;
+      }
+    }
+    refuse(file_, to.block, to.port, "input '" + to.port + "' is not connected: there is no link to " + to.text());
+  });
+  return removed;
+}
+
+void DiagramEditor::set(const std::vector<std::string>& assignments) {
+  if (assignments.empty()) refuse(file_, "", "", "expected at least one ID.PARAM=VALUE");
+  apply([&](Document& doc) {
+    for (const auto& a : assignments) {
+      const auto [target, text] = split_assignment(a, file_, "set", "ID.PARAM=VALUE (or solver.rtol=1e-8, time.stop=20)");
+      const Document value = parse_value(text);
+      const auto dot = target.find('.');
+      if (dot == std::string::npos) {
+        if (target == "name" || target == "description") {
+          doc[target] = text;  // free text, never parsed
+          continue;
+        }
+        refuse(file_, "", target, "expected ID.PARAM=VALUE, a section setting such as solver.rtol=1e-8, "
+                                  "or name=TEXT; for a diagram parameter use `aeroblocks param " + file_ + " " + a + "`");
+      }
+      const std::string head = target.substr(0, dot), key = target.substr(dot + 1);
+      if (key.empty()) refuse(file_, head, "", "expected a name after '" + head + ".'");
+      const auto ids = block_ids(doc);
+      const bool is_block = std::find(ids.begin(), ids.end(), head) != ids.end();
+      if (!is_block && is_reserved_id(head)) {
+        const auto& keys = head == "time" ? kTimeKeys : head == "solver" ? kSolverKeys : kOutputKeys;
+        if (std::find(keys.begin(), keys.end(), key) == keys.end())
+          refuse(file_, "", target, "unknown setting" + did_you_mean(key, keys) + "; " + head + " has: " + join(keys));
+        if (value.is_null()) {
+          if (doc.contains(head)) doc[head].erase(key);
+          continue;
+        }
+        if (head == "solver" && key == "method") {
+          if (std::find(kSolverMethods.begin(), kSolverMethods.end(), text) == kSolverMethods.end())
+            refuse(file_, "", target, "expected one of " + join(kSolverMethods) + did_you_mean(text, kSolverMethods));
+          doc[head][key] = text;
+          continue;
+        }
+        if (!value.is_number() && !value.is_string())
+          refuse(file_, "", target, "expected a number or an expression, got " + text);
+        if (!doc.contains(head) || !doc[head].is_object()) doc[head] = Document::object();
+        doc[head][key] = value;
+        continue;
+      }
+      Document& b = block_of(doc, head, key);
+      if (key == "sample_time") {
+        if (value.is_null() || text == "none") b.erase("sample_time");
+        else b["sample_time"] = parse_sample_time(text, file_, head);
+        continue;
+      }
+      if (key == "id" || key == "type")
+        refuse(file_, head, key, key == "id" ? "use `aeroblocks rename FILE OLD NEW` to change an id (it updates links)"
+                                             : "a block's type cannot be changed: `rm` it and `add` a new one");
+      const std::string type = b.value("type", "");
+      const auto* entry = BlockRegistry::global().find(type);
+      if (entry) {
+        std::vector<std::string> names;
+        bool takes_reference = false;
+        for (const auto& d : entry->schema.params) {
+          names.push_back(d.name);
+          takes_reference |= !d.reference_path.empty();
+        }
+        if (takes_reference) names.push_back(kReferenceParam);
+        if (std::find(names.begin(), names.end(), key) == names.end())
+          refuse(file_, head, key, "unknown parameter of " + type + did_you_mean(key, names) + "; it takes: " +
+                                       (names.empty() ? "no parameters" : join(names)) +
+                                       " (and sample_time)");
+      }
+      if (!b.contains("params") || !b["params"].is_object()) {
+        // Keep "params" right after "type", where `add` puts it.
+        Document rebuilt = Document::object();
+        for (auto it = b.begin(); it != b.end(); ++it) {
+          rebuilt[it.key()] = *it;
+          if (it.key() == "type") rebuilt["params"] = Document::object();
+        }
+        if (!rebuilt.contains("params")) rebuilt["params"] = Document::object();
+        b = rebuilt;
+      }
+      if (value.is_null()) b["params"].erase(key);
+      else b["params"][key] = value;
+    }
+  });
+}
+
+std::vector<std::string> DiagramEditor::remove_block(const std::string& id) {
+  block_of(doc_, id, "id");
+  std::vector<std::string> removed;
+  apply([&](Document& doc) {
+    auto& blocks = array_member(doc, "blocks");
+    for (auto it = blocks.begin(); it != blocks.end(); ++it)
+      if (it->is_object() && it->value("id", "") == id) {
+        blocks.erase(it);
+        break;
+      }
+    auto mentions = [&](const Document& v) {
+      return v.is_string() && v.get<std::string>().rfind(id + ".", 0) == 0;
+    };
+    if (doc.contains("links") && doc["links"].is_array()) {
+      Document kept = Document::array();
+      for (const auto& l : doc["links"]) {
+        if (l.is_object() && (mentions(l.value("from", Document())) || mentions(l.value("to", Document()))))
+          removed.push_back("link " + l.value("from", std::string("?")) + " -> " + l.value("to", std::string("?")));
+        else kept.push_back(l);
+      }
+      doc["links"] = kept;
+    }
+    if (doc.contains("record") && doc["record"].is_array()) {
+      Document kept = Document::array();
+      for (const auto& r : doc["record"]) {
+        if (r.is_object() && mentions(r.value("signal", Document())))
+          removed.push_back("record " + r.value("signal", std::string("?")) +
+                            (r.contains("name") ? " (" + inline_text(r["name"]) + ")" : ""));
+        else kept.push_back(r);
+      }
+      doc["record"] = kept;
+    }
+    if (doc.contains("layout") && doc["layout"].is_object() && doc["layout"].contains(id)) {
+      doc["layout"].erase(id);
+      removed.push_back("layout entry " + id);
+    }
+  });
+  return removed;
+}
+
+std::vector<std::string> DiagramEditor::rename_block(const std::string& old_id, const std::string& new_id) {
+  block_of(doc_, old_id, "id");
+  if (old_id == new_id) refuse(file_, old_id, "id", "the new id is the same as the old one");
+  check_new_id(doc_, new_id, file_);
+  std::vector<std::string> changed;
+  apply([&](Document& doc) {
+    block_of(doc, old_id, "id")["id"] = new_id;
+    auto rewrite = [&](Document& v) {
+      if (v.is_string() && v.get<std::string>().rfind(old_id + ".", 0) == 0) {
+        v = new_id + v.get<std::string>().substr(old_id.size());
+        return true;
+      }
+      return false;
+    };
+    int links = 0, records = 0;
+    if (doc.contains("links") && doc["links"].is_array())
+      for (auto& l : doc["links"])
+        if (l.is_object()) {
+          bool touched = false;
+          if (l.contains("from")) touched |= rewrite(l["from"]);
+          if (l.contains("to")) touched |= rewrite(l["to"]);
+          links += touched;
+        }
+    if (doc.contains("record") && doc["record"].is_array())
+      for (auto& r : doc["record"])
+        if (r.is_object() && r.contains("signal")) records += rewrite(r["signal"]);
+    if (links) changed.push_back(std::to_string(links) + (links == 1 ? " link" : " links"));
+    if (records) changed.push_back(std::to_string(records) + (records == 1 ? " record" : " records"));
+    if (doc.contains("layout") && doc["layout"].is_object() && doc["layout"].contains(old_id)) {
+      Document rebuilt = Document::object();
+      for (auto it = doc["layout"].begin(); it != doc["layout"].end(); ++it)
+        rebuilt[it.key() == old_id ? new_id : it.key()] = *it;
+      doc["layout"] = rebuilt;
+      changed.push_back("the layout entry");
+    }
+  });
+  return changed;
+}
+
+void DiagramEditor::record(const std::string& signal, const std::optional<std::string>& name) {
+  const PortName port = parse_port(signal, file_, "ID.PORT");
+  const auto block = build_block(doc_, block_of(doc_, port.block, "ID.PORT"), file_);
+  const int out = block->output_index(port.port);
+  if (out < 0) refuse(file_, port.block, port.port, "no output port '" + port.port + "'" + Checker::port_hint(*block, port.port, false));
+  for (const auto& r : doc_.value("record", Document::array()))
+    if (r.is_object() && r.value("signal", "") == port.text())
+      refuse(file_, port.block, port.port, "already recorded" + (r.contains("name") ? " as " + inline_text(r["name"]) : std::string()));
+  Document entry = Document::object();
+  entry["signal"] = port.text();
+  if (name) {
+    if (name->empty()) refuse(file_, port.block, "--name", "expected a name");
+    if (name->find(',') == std::string::npos) {
+      entry["name"] = *name;
+    } else {
+      // One name per element: --name h,theta.
+      Document names = Document::array();
+      std::stringstream in(*name);
+      for (std::string part; std::getline(in, part, ',');) names.push_back(part);
+      const int width = block->outputs_decl()[out].width;
+      if (width >= 0 && static_cast<int>(names.size()) != width)
+        refuse(file_, port.block, "--name", std::to_string(names.size()) + " names given for " + port.text() +
+                                                ", which has width " + std::to_string(width));
+      entry["name"] = names;
+    }
+  }
+  apply([&](Document& doc) { array_member(doc, "record").push_back(entry); });
+}
+
+void DiagramEditor::set_parameter(const std::string& assignment) {
+  const auto [name, text] = split_assignment(assignment, file_, "param", "NAME=VALUE (e.g. V=114.09 or f=\"2*V\")");
+  const std::string field = "parameters/" + name;
+  if (!is_identifier(name)) refuse(file_, "", field, "expected a name made of letters, digits and _ (usable in expressions)");
+  const Document value = parse_value(text);
+  if (!value.is_null() && !value.is_number() && !value.is_string())
+    refuse(file_, "", field, "expected a number or an expression over the other parameters, got " + text);
+  if (value.is_null() && !(doc_.contains("parameters") && doc_["parameters"].contains(name)))
+    refuse(file_, "", field, "there is no parameter '" + name + "' to remove");
+  apply([&](Document& doc) {
+    if (!doc.contains("parameters") || !doc["parameters"].is_object()) {
+      // A new "parameters" section goes before "blocks", where `new` puts it.
+      Document rebuilt = Document::object();
+      for (auto it = doc.begin(); it != doc.end(); ++it) {
+        if (it.key() == "blocks") rebuilt["parameters"] = Document::object();
+        rebuilt[it.key()] = *it;
+      }
+      if (!rebuilt.contains("parameters")) rebuilt["parameters"] = Document::object();
+      doc = rebuilt;
+    }
+    if (value.is_null()) doc["parameters"].erase(name);
+    else doc["parameters"][name] = value;
+  });
+}
+
+// ---- file-level flows --------------------------------------------------------------------
+
+void edit_file(const fs::path& path, bool dry_run, std::ostream& out, std::ostream& notes,
+               const std::function<void(DiagramEditor&, std::vector<std::string>& notes)>& edit) {
+  DiagramEditor editor(read_document(path), path.string());
+  std::vector<std::string> said;
+  edit(editor, said);
+  const std::string text = format_document(editor.document());
+  if (dry_run) out << text;
+  else write_atomically(path, text);
+  for (const auto& s : said) notes << s << "\n";
+  for (const auto& p : editor.problems_before())
+    notes << "note: the diagram still has a problem: " << p.message << "\n";
+}
+
+void create_file(const fs::path& path, const std::string& name, bool force, bool dry_run, std::ostream& out) {
+  if (!dry_run && !force && fs::exists(path))
+    refuse(path.string(), "", "", "the file exists already (use --force to overwrite it)");
+  const std::string text = format_document(new_document(name.empty() ? path.stem().string() : name));
+  if (dry_run) out << text;
+  else write_atomically(path, text);
+}
+
+}  // namespace aeroblocks::edit
