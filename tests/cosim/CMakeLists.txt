@@ -1,0 +1,11 @@
+# Co-simulation tests (loopback only). cosim_serve_main is the `serve` command alone, run as a
+# child process by the tests that need a real second process (peer killed, --once, port in use).
+add_executable(cosim_serve_main serve_main.cc test_blocks.cc ${CMAKE_SOURCE_DIR}/editor-cli/cosim_commands.cc)
+target_link_libraries(cosim_serve_main PRIVATE aeroblocks_blocks aeroblocks_cosim CLI11::CLI11)
+
+aeroblocks_add_test(cosim_tests
+  cosim_test_support.cc test_blocks.cc allocation_counter.cc
+  protocol_test.cc remote_block_test.cc fault_test.cc
+  LIBS aeroblocks_cosim)
+target_compile_definitions(cosim_tests PRIVATE COSIM_SERVE_EXE="$<TARGET_FILE:cosim_serve_main>")
+add_dependencies(cosim_tests cosim_serve_main)
