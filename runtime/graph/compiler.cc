@@ -203,10 +203,34 @@ class Compiler {
       configured[b] = true;
       return true;
     };
+    // A feedback loop of width-inheriting blocks (sum -> gain -> sum) stalls plain forward
+    // propagation. Then the first such block whose known inputs agree takes that width for
+    // its unknown ones (element-wise blocks are the common case); with nothing known at all,
+    // width 1. A wrong guess shows up below as an ordinary width-mismatch error.
+    auto guess_one = [&]() {
+      for (int pass = 0; pass < 2; ++pass) {
+        for (std::size_t b = 0; b < n; ++b) {
+          if (configured[b]) continue;
+          int known = -1;
+          bool agree = true;
+          for (const auto& p : block(b).inputs()) {
+            if (p.width < 0) continue;
+            if (known >= 0 && p.width != known) agree = false;
+            known = p.width;
+          }
+          if (!agree || (pass == 0 && known < 0)) continue;
+          for (std::size_t i = 0; i < block(b).inputs().size(); ++i)
+            if (block(b).inputs()[i].width < 0) block(b).resolve_input_width(static_cast<int>(i), known < 0 ? 1 : known);
+          return true;
+        }
+      }
+      return false;
+    };
     bool changed = true;
     while (changed) {
       changed = false;
       for (std::size_t b = 0; b < n; ++b) changed = try_configure(b) || changed;
+      if (!changed && std::find(configured.begin(), configured.end(), false) != configured.end()) changed = guess_one();
       for (std::size_t b = 0; b < n; ++b) {
         for (std::size_t i = 0; i < driver_[b].size(); ++i) {
           const PortNode d = driver_[b][i];

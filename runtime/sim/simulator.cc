@@ -73,6 +73,14 @@ Simulator::~Simulator() {
 
 int Simulator::rhs(double t, const double* x, double* xdot) {
   try {
+    // A state that overflowed cannot recover: stop at once instead of letting the solver
+    // shrink its step until it gives up.
+    for (int i = 0; i < diagram_.nx; ++i) {
+      if (!std::isfinite(x[i])) {
+        std::copy_n(x, diagram_.nx, context_.x.data());
+        check_finite(t);
+      }
+    }
     context_.outputs_continuous(t, x);
     context_.derivatives(t, x, xdot);
     if (diagram_.nx == 0) xdot[0] = 0.0;  // a placeholder state keeps the solver for zero crossings
@@ -193,13 +201,21 @@ void Simulator::integrate_to(Tick hit) {
     const double target = record_first ? diagram_.seconds(next_record_) : t_hit;
     double reached = t_;
     ContinuousIntegrator::Status status;
-    try {
-      status = integrator_->advance(target, t_hit, every_step, x_work_.data(), &reached);
-    } catch (const RunError&) {
+    if (target <= t_) {
+      // Already there (an event landed on a recording instant or on the hit itself).
+      status = ContinuousIntegrator::Status::kReachedTarget;
+      reached = target;
+      std::copy_n(context_.x.data(), diagram_.nx, x_work_.data());
+    } else
+    {
+      try {
+        status = integrator_->advance(target, t_hit, every_step, x_work_.data(), &reached);
+      } catch (const RunError&) {
+        rethrow_block_failure();
+        throw;
+      }
       rethrow_block_failure();
-      throw;
     }
-    rethrow_block_failure();
     t_ = reached;
     std::copy_n(x_work_.data(), diagram_.nx, context_.x.data());
     check_finite(t_);

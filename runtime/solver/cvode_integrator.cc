@@ -1,6 +1,7 @@
 #include "runtime/solver/cvode_integrator.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "runtime/core/errors.h"
@@ -11,7 +12,9 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, const IntegratorSettings& se
     : system_(system), settings_(settings), n_(system.size()), nroots_(system.num_roots()) {
   if (SUNContext_Create(nullptr, &context_) != 0) throw RunError("CVODE: cannot create a SUNDIALS context");
   y_ = N_VNew_Serial(n_, context_);
+  dense_ = N_VNew_Serial(n_, context_);
   root_info_.assign(std::max(nroots_, 1), 0);
+  root_state_.reserve(n_);
 }
 
 CvodeIntegrator::~CvodeIntegrator() {
@@ -19,6 +22,7 @@ CvodeIntegrator::~CvodeIntegrator() {
   if (linear_solver_) SUNLinSolFree(linear_solver_);
   if (jacobian_) SUNMatDestroy(jacobian_);
   if (y_) N_VDestroy(y_);
+  if (dense_) N_VDestroy(dense_);
   if (context_) SUNContext_Free(&context_);
 }
 
@@ -61,33 +65,84 @@ void CvodeIntegrator::reset(double t, const double* x) {
     if (last > 0) CVodeSetInitStep(cvode_, last);
     ++resets_;
   }
+  internal_time_ = t;
+  pending_root_ = false;
   stop_time_set_ = false;
 }
 
 ContinuousIntegrator::Status CvodeIntegrator::advance(double target, double hard_stop, bool one_step,
                                                       double* x, double* t) {
+  // Steps are always taken toward the hard stop, one at a time, and recording instants are
+  // interpolated from CVODE's dense output (CVodeGetDky): so the step sequence, from the
+  // initial step estimate on, does not depend on how often the caller records.
   if (!stop_time_set_ || hard_stop != stop_time_) {
     CVodeSetStopTime(cvode_, hard_stop);
     stop_time_ = hard_stop;
     stop_time_set_ = true;
   }
-  sunrealtype reached = 0.0;
-  const int flag = CVode(cvode_, target, y_, &reached, one_step ? CV_ONE_STEP : CV_NORMAL);
   const double* y = N_VGetArrayPointer(y_);
-  for (int i = 0; i < n_; ++i) x[i] = y[i];
-  *t = reached;
-  switch (flag) {
-    case CV_SUCCESS:
-      return one_step && reached < target ? Status::kStep : Status::kReachedTarget;
-    case CV_TSTOP_RETURN:
-      // CVODE stops at hard_stop; when that is the target, the target is reached.
-      stop_time_set_ = false;  // CVODE clears its stop time once reached
-      return reached >= target ? Status::kReachedTarget : Status::kStep;
-    case CV_ROOT_RETURN:
-      CVodeGetRootInfo(cvode_, root_info_.data());
-      return Status::kRoot;
-    default:
-      fail("CVode", flag, reached);
+  // Dense output: valid anywhere in CVODE's last step [tn - h, tn].
+  auto deliver = [&](double when) {
+    const int flag = CVodeGetDky(cvode_, when, 0, dense_);
+    if (flag != CV_SUCCESS) fail("CVodeGetDky", flag, when);
+    const double* source = N_VGetArrayPointer(dense_);
+    for (int i = 0; i < n_; ++i) x[i] = source[i];
+    *t = when;
+  };
+  if (pending_root_) {
+    // A root found beyond an earlier target: deliver the targets before it first.
+    if (target < root_time_) {
+      deliver(target);
+      return Status::kReachedTarget;
+    }
+    pending_root_ = false;
+    for (int i = 0; i < n_; ++i) x[i] = root_state_[i];
+    *t = root_time_;
+    return Status::kRoot;
+  }
+  if (target <= internal_time_) {
+    deliver(target);
+    return Status::kReachedTarget;
+  }
+  for (;;) {
+    sunrealtype reached = 0.0;
+    const int flag = CVode(cvode_, hard_stop, y_, &reached, CV_ONE_STEP);
+    switch (flag) {
+      case CV_SUCCESS:
+        internal_time_ = reached;
+        break;
+      case CV_TSTOP_RETURN:
+        internal_time_ = reached;
+        stop_time_set_ = false;  // CVODE forgets a stop time once it has reached it
+        break;
+      case CV_ROOT_RETURN: {
+        CVodeGetRootInfo(cvode_, root_info_.data());
+        sunrealtype tn = reached;
+        CVodeGetCurrentTime(cvode_, &tn);
+        internal_time_ = tn;
+        if (target < reached) {
+          pending_root_ = true;
+          root_time_ = reached;
+          root_state_.assign(y, y + n_);
+          deliver(target);
+          return Status::kReachedTarget;
+        }
+        for (int i = 0; i < n_; ++i) x[i] = y[i];
+        *t = reached;
+        return Status::kRoot;
+      }
+      default:
+        fail("CVode", flag, reached);
+    }
+    if (internal_time_ >= target) {
+      deliver(target);
+      return Status::kReachedTarget;
+    }
+    if (one_step) {
+      for (int i = 0; i < n_; ++i) x[i] = y[i];
+      *t = internal_time_;
+      return Status::kStep;
+    }
   }
 }
 

@@ -36,12 +36,17 @@ class CvodeIntegrator final : public ContinuousIntegrator {
   int nroots_;
   SUNContext context_ = nullptr;
   void* cvode_ = nullptr;
-  N_Vector y_ = nullptr;
+  N_Vector y_ = nullptr;      // the state at CVODE's internal time
+  N_Vector dense_ = nullptr;  // interpolated states for recording instants
   SUNMatrix jacobian_ = nullptr;
   SUNLinearSolver linear_solver_ = nullptr;
   double stop_time_ = 0.0;
+  double internal_time_ = 0.0;  // CVODE's tn: dense output is valid up to here
   bool stop_time_set_ = false;
   mutable std::vector<int> root_info_;
+  bool pending_root_ = false;  // a root located past the caller's target, returned next
+  double root_time_ = 0.0;
+  std::vector<double> root_state_;
   long resets_ = 0;
 };
 

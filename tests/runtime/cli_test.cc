@@ -1,0 +1,96 @@
+// The command line: exit codes (0 ok, 2 bad input, 1 failed run) and outputs.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "runtime/sim/simulator.h"
+
+namespace aeroblocks {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int code;
+  std::string err;
+};
+
+Outcome run_cli(const std::string& args) {
+  const auto err = fs::temp_directory_path() / "aeroblocks_cli_err.txt";
+  const std::string cmd = std::string(AEROBLOCKS_BINARY) + " " + args + " >/dev/null 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  const auto path = fs::temp_directory_path() / name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kGood = R"({"format": "aeroblocks/1", "time": {"stop": 1},
+  "blocks": [{"id": "c", "type": "source.constant", "params": {"value": 3}},
+             {"id": "i", "type": "continuous.integrator"}],
+  "links": [{"from": "c.y", "to": "i.u"}],
+  "record": [{"signal": "i.y", "name": "x"}], "output": {"period": 0.5}})";
+
+TEST(Cli, RunWritesTheCsvAndExitsZero) {
+  const auto diagram = write("cli_good.json", kGood);
+  const auto csv = fs::temp_directory_path() / "cli_good.csv";
+  const auto o = run_cli("run " + diagram.string() + " --out " + csv.string());
+  EXPECT_EQ(o.code, 0) << o.err;
+  const auto r = read_csv(csv);
+  ASSERT_EQ(r.rows(), 3u);
+  EXPECT_EQ(r.columns, (std::vector<std::string>{"t", "x"}));
+  EXPECT_NEAR(r.at(2, 1), 3.0, 1e-9);
+}
+
+TEST(Cli, SetAndStopOverrideTheFile) {
+  const auto diagram = write("cli_set.json", kGood);
+  const auto csv = fs::temp_directory_path() / "cli_set.csv";
+  const auto o = run_cli("run " + diagram.string() + " --set c.value=5 --stop 2 --out " + csv.string());
+  EXPECT_EQ(o.code, 0) << o.err;
+  const auto r = read_csv(csv);
+  EXPECT_NEAR(r.at(r.rows() - 1, 0), 2.0, 0);
+  EXPECT_NEAR(r.at(r.rows() - 1, 1), 10.0, 1e-9);
+}
+
+TEST(Cli, BadInputExitsTwoWithTheFileAndBlockInTheMessage) {
+  std::string bad = kGood;
+  bad.replace(bad.find("source.constant"), 15, "source.konstant");
+  const auto diagram = write("cli_bad.json", bad);
+  const auto o = run_cli("run " + diagram.string());
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("cli_bad.json: block 'c': field 'type'"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("source.constant"), std::string::npos) << o.err;
+  EXPECT_EQ(run_cli("validate " + diagram.string()).code, 2);
+  EXPECT_EQ(run_cli("run " + diagram.string() + " --set nope=1").code, 2);
+  EXPECT_EQ(run_cli("run /nonexistent.json").code, 2);
+}
+
+TEST(Cli, FailedRunExitsOneAndKeepsTheRows) {
+  const auto diagram = write("cli_fail.json", R"({"format": "aeroblocks/1", "time": {"stop": 10},
+    "blocks": [{"id": "p", "type": "continuous.state_space", "params": {"A": [[1000]], "B": [[0]], "C": [[1]], "x0": [1]}},
+               {"id": "z", "type": "source.constant", "params": {"value": 0}}],
+    "links": [{"from": "z.y", "to": "p.u"}], "record": [{"signal": "p.y", "name": "x"}], "output": {"period": 0.01}})");
+  const auto csv = fs::temp_directory_path() / "cli_fail.csv";
+  const auto o = run_cli("run " + diagram.string() + " --out " + csv.string());
+  EXPECT_EQ(o.code, 1) << o.err;
+  EXPECT_NE(o.err.find("rows recorded so far"), std::string::npos) << o.err;
+  EXPECT_GT(read_csv(csv).rows(), 50u);
+}
+
+TEST(Cli, ValidateAndBlocksSucceed) {
+  const auto diagram = write("cli_validate.json", kGood);
+  EXPECT_EQ(run_cli("validate " + diagram.string()).code, 0);
+  EXPECT_EQ(run_cli("blocks").code, 0);
+}
+
+}  // namespace
+}  // namespace aeroblocks
