@@ -154,7 +154,11 @@ Airfoil Airfoil::from_selig_file(const std::filesystem::path& path) {
                                   ": expected two numbers 'x y'");
     }
   }
-  return from_points(std::move(pts), path.string());
+  try {
+    return from_points(std::move(pts), name);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path.string() + ": " + e.what());
+  }
 }
 
 Airfoil Airfoil::from_spec(const std::string& spec) {

@@ -23,21 +23,24 @@ inline void store(double* w, const Prim& p) {
 }
 
 // MUSCL left/right states at the face between cells a and b, with a's backward neighbour aa
-// and b's forward neighbour bb (pointers to primitive quadruples).
-inline void reconstruct(const double* aa, const double* a, const double* b, const double* bb, int order,
-                        Prim& L, Prim& R) {
+// and b's forward neighbour bb (pointers to primitive quadruples). Velocity is limited in
+// its face-normal and tangential components, so the scheme does not depend on the
+// orientation of the axes (a pitched grid in a rotated stream gives the same solution).
+inline void reconstruct(const double* aa, const double* a, const double* b, const double* bb, double nx,
+                        double ny, int order, Prim& L, Prim& R) {
   if (order == 1) {
     L = load(a);
     R = load(b);
     return;
   }
-  double l[4], r[4];
-  for (int k = 0; k < 4; ++k) {
-    l[k] = muscl_face_value(aa[k], a[k], b[k]);
-    r[k] = muscl_face_value(bb[k], b[k], a[k]);
-  }
-  L = {l[0], l[1], l[2], l[3]};
-  R = {r[0], r[1], r[2], r[3]};
+  auto qn = [&](const double* w) { return w[1] * nx + w[2] * ny; };
+  auto qt = [&](const double* w) { return w[2] * nx - w[1] * ny; };
+  const double rl = muscl_face_value(aa[0], a[0], b[0]), rr = muscl_face_value(bb[0], b[0], a[0]);
+  const double pl = muscl_face_value(aa[3], a[3], b[3]), pr = muscl_face_value(bb[3], b[3], a[3]);
+  const double nl = muscl_face_value(qn(aa), qn(a), qn(b)), nr = muscl_face_value(qn(bb), qn(b), qn(a));
+  const double tl = muscl_face_value(qt(aa), qt(a), qt(b)), tr = muscl_face_value(qt(bb), qt(b), qt(a));
+  L = {rl, nl * nx - tl * ny, nl * ny + tl * nx, pl};
+  R = {rr, nr * nx - tr * ny, nr * ny + tr * nx, pr};
   if (!(L.rho > 0.0 && L.p > 0.0)) L = load(a);  // keep positivity: first order at this face
   if (!(R.rho > 0.0 && R.p > 0.0)) R = load(b);
 }
@@ -115,6 +118,7 @@ void EulerSolver::reset_to_freestream(const Motion& m) {
     s->motion = m;
     s->t = 0.0;
     s->dt_prev = 0.0;
+    s->circulation = 0.0;
   }
   circulation_ = 0.0;
   set_motion(m);
@@ -265,7 +269,7 @@ void EulerSolver::evaluate_fluxes(Level& Lv, const double* Ustate) {
       const double* w = W + widx(-2, j);  // cell i-2 for face i = 0
       for (int i = 0; i <= ni; ++i, w += 4) {
         const int f = j * (ni + 1) + i;
-        reconstruct(w, w + 4, w + 8, w + 12, order, L, R);
+        reconstruct(w, w + 4, w + 8, w + 12, Lv.nxi[f], Lv.nyi[f], order, L, R);
         const double len = g.fi_len[f];
         double* F = &Lv.Fi[4 * f];
         Lv.lam_i[f] = len * roe_flux(L, R, Lv.nxi[f], Lv.nyi[f], Lv.vgi[f], gamma, efix, F);
@@ -277,7 +281,7 @@ void EulerSolver::evaluate_fluxes(Level& Lv, const double* Ustate) {
         const double* b = W + widx(0, jf);  // cell (i, jf), above the face
         for (int i = 0; i < ni; ++i, b += 4) {
           const int f = jf * ni + i;
-          reconstruct(b - 2 * stride, b - stride, b, b + stride, order, L, R);
+          reconstruct(b - 2 * stride, b - stride, b, b + stride, Lv.nxj[f], Lv.nyj[f], order, L, R);
           const double len = g.fj_len[f];
           double* F = &Lv.Fj[4 * f];
           Lv.lam_j[f] = len * roe_flux(L, R, Lv.nxj[f], Lv.nyj[f], Lv.vgj[f], gamma, efix, F);
@@ -547,6 +551,7 @@ SteadyResult EulerSolver::solve_steady(const SteadyOptions& opts, const Motion& 
   FlowState& s = *cur_;
   s.motion = m;
   set_motion(m);
+  circulation_ = s.circulation;
   SteadyResult result;
   double norm0 = 0.0;
   for (int it = 0; it < opts.max_iterations; ++it) {
@@ -567,6 +572,7 @@ SteadyResult EulerSolver::solve_steady(const SteadyOptions& opts, const Motion& 
   }
   evaluate_fluxes(*levels_[0], s.U.data());
   compute_coefficients(s);
+  s.circulation = circulation_;
   s.Un = s.U;
   s.Unm1 = s.U;
   s.dt_prev = 0.0;
@@ -583,6 +589,7 @@ StepResult EulerSolver::run_dual_time(FlowState& next, double dt, const Motion& 
   next.motion = m;
   next.t = cur.t + dt;
   set_motion(m);
+  circulation_ = cur.circulation;  // the next state is a function of the current one only
   restrict_history(next);
   const TimeTerm tt{dt, bdf2, next.Un.data(), next.Unm1.data()};
   StepResult result;
@@ -597,6 +604,7 @@ StepResult EulerSolver::run_dual_time(FlowState& next, double dt, const Motion& 
   }
   evaluate_fluxes(*levels_[0], next.U.data());
   compute_coefficients(next);
+  next.circulation = circulation_;
   next.dt_prev = dt;
   return result;
 }
@@ -615,6 +623,7 @@ StepResult EulerSolver::advance(double dt, const Motion& m, const StepOptions& o
 
 double EulerSolver::residual_norm() {
   set_motion(cur_->motion);
+  circulation_ = cur_->circulation;
   const Level& L0 = *levels_[0];
   evaluate_fluxes(*levels_[0], cur_->U.data());
   const int ni = grid_.ni, nj = grid_.nj;

@@ -152,6 +152,7 @@ class EulerSolver {
     Coefficients coef;
     double t = 0.0;
     double dt_prev = 0.0;  // the previous step's dt (0: history is steady)
+    double circulation = 0.0;  // far-field vortex strength of this state
   };
   // The physical-time term of the dual-time residual (dt <= 0: steady).
   struct TimeTerm {

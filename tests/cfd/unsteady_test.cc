@@ -1,0 +1,87 @@
+// Dual time stepping on the moving grid: geometric conservation (free stream preserved to
+// round-off while the grid pitches and plunges), the two-buffer step used by the block, and
+// the response to pitch against the steady lift slope.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cfd/euler_solver.h"
+
+namespace aeroblocks::cfd {
+namespace {
+
+OGrid grid(int ni, int nj) {
+  GridSpec spec;
+  spec.ni = ni;
+  spec.nj = nj;
+  return make_ogrid(Airfoil::naca4("naca0012"), spec);
+}
+
+TEST(EulerUnsteady, FreeStreamIsPreservedOnAPitchingAndPlungingGrid) {
+  SolverOptions opt;
+  opt.wall_is_farfield = true;  // no body: uniform flow is the exact solution
+  opt.x_pivot = 0.3;
+  EulerSolver s(grid(64, 16), {0.7, 3.0, 1.4}, opt);
+  StepOptions step;
+  step.max_subiterations = 5;
+  const double omega = 0.4, dt = 0.6;
+  for (int n = 1; n <= 12; ++n) {
+    const double t = n * dt;
+    Motion m;
+    m.theta = 0.4 * std::sin(omega * t);  // large motions: 23 deg, half a chord
+    m.thetadot = 0.4 * omega * std::cos(omega * t);
+    m.h = 0.5 * std::sin(0.7 * omega * t);
+    m.hdot = 0.35 * omega * std::cos(0.7 * omega * t);
+    s.advance(dt, m, step);
+  }
+  EXPECT_LT(s.max_deviation_from_freestream(), 1e-12);
+  EXPECT_NEAR(s.time(), 12 * dt, 1e-12);
+}
+
+TEST(EulerUnsteady, NextStateIsSeparateUntilCommitted) {
+  EulerSolver s(grid(64, 16), {0.6, 0.0, 1.4});
+  SteadyOptions so;
+  so.residual_drop = 1e-6;
+  s.solve_steady(so);
+  const double cl0 = s.coefficients().cl;
+  Motion m;
+  m.theta = 0.02;
+  m.thetadot = 0.01;
+  StepOptions step;
+  s.advance_into_next(0.5, m, step);
+  EXPECT_EQ(s.coefficients().cl, cl0);  // the current state is untouched
+  EXPECT_EQ(s.time(), 0.0);
+  s.advance_into_next(0.5, m, step);  // recomputed from the same current state
+  s.commit_next();
+  const double cl1 = s.coefficients().cl;
+  EXPECT_GT(cl1, cl0 + 1e-3);  // nose up: more lift
+  EXPECT_DOUBLE_EQ(s.time(), 0.5);
+
+  EulerSolver ref(grid(64, 16), {0.6, 0.0, 1.4});
+  ref.solve_steady(so);
+  ref.advance(0.5, m, step);
+  EXPECT_EQ(ref.coefficients().cl, cl1);
+}
+
+// Held at a new pitch angle, the unsteady solution settles to the steady solution at that
+// angle: a large step (dual time) reaches it in a few physical steps.
+TEST(EulerUnsteady, HeldPitchSettlesToTheSteadySolution) {
+  const double theta = 1.0 * 3.14159265358979323846 / 180.0;
+  EulerSolver s(grid(64, 16), {0.5, 0.0, 1.4});
+  SteadyOptions so;
+  so.residual_drop = 1e-8;
+  s.solve_steady(so);
+  Motion m;
+  m.theta = theta;
+  StepOptions step;
+  step.max_subiterations = 60;
+  step.subiteration_drop = 1e-4;
+  for (int n = 0; n < 30; ++n) s.advance(20.0, m, step);
+  EulerSolver steady(grid(64, 16), {0.5, 1.0, 1.4});
+  steady.solve_steady(so);
+  EXPECT_NEAR(s.coefficients().cl, steady.coefficients().cl, 2e-3 * steady.coefficients().cl);
+  EXPECT_NEAR(s.coefficients().cm, steady.coefficients().cm, 2e-3 * steady.coefficients().cl);
+}
+
+}  // namespace
+}  // namespace aeroblocks::cfd
