@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "cosim/remote_block.h"
 #include "cosim/server.h"
 #include "editor-cli/commands.h"
 #include "runtime/core/errors.h"
@@ -10,6 +11,8 @@
 namespace aeroblocks::cli {
 
 void add_cosim_commands(CLI::App& app) {
+  // Every command of this program (run above all) can then host a block remotely.
+  cosim::install_remote_blocks();
   struct Options {
     int port = 0;
     std::string bind = "127.0.0.1";
