@@ -1,0 +1,157 @@
+// aeroservo.pseudo_integrator: a sine displacement reconstructed from its acceleration
+// (continuous and Tustin), the two-accelerometer geometry, and the discrete frequency
+// response against the bilinear substitution done by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+
+#include "tests/support/block_harness.h"
+
+namespace aeroblocks {
+namespace {
+
+using testing::BlockHarness;
+using cd = std::complex<double>;
+
+// Amplitude and phase of a sampled sine fit y ~ a cos(wt) + b sin(wt) over [t0, t1].
+struct Fit {
+  double amplitude, phase;
+};
+Fit fit_sine(const std::vector<double>& t, const std::vector<double>& y, double w) {
+  Eigen::MatrixXd X(t.size(), 2);
+  Eigen::VectorXd Y(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    X(i, 0) = std::cos(w * t[i]);
+    X(i, 1) = std::sin(w * t[i]);
+    Y(i) = y[i];
+  }
+  const Eigen::Vector2d ab = X.colPivHouseholderQr().solve(Y);
+  return {std::hypot(ab[0], ab[1]), std::atan2(ab[0], ab[1])};  // y = A sin(wt + phase)
+}
+
+const double kWc = 2.0;
+
+// Displacement z = A sin(w t), acceleration -A w^2 sin(w t); after the washout transient
+// (e^{-wc t}) the position matches A within 1% and the exact 1/(s+wc)^2 * (-w^2) gain.
+TEST(PseudoIntegrator, ContinuousReconstructsASineAboveTheWashout) {
+  const double A = 0.02, w = 26.6;  // the flutter frequency, well above wc = 2 rad/s
+  BlockHarness h("aeroservo.pseudo_integrator", {{"mode", "channels"}, {"wc", kWc}}, {1});
+  EXPECT_EQ(h.block().sample_time().kind, SampleKind::kContinuous);
+  EXPECT_FALSE(h.block().output_depends_on(0, 0));
+  EXPECT_FALSE(h.block().output_depends_on(1, 0));
+  const double dt = 2e-4;
+  std::vector<double> ts, ys, rs;
+  for (int k = 0; k < 60000; ++k) {  // 12 s
+    const double t_mid = (k + 0.5) * dt;
+    h.set_input(0, {-A * w * w * std::sin(w * t_mid)});
+    h.integrate(dt, 1);
+    const double t = (k + 1) * dt;
+    if (t > 10.0) {
+      ts.push_back(t);
+      ys.push_back(h.output(0, true)[0]);
+      rs.push_back(h.output(1, true)[0]);
+    }
+  }
+  const Fit pos = fit_sine(ts, ys, w), rate = fit_sine(ts, rs, w);
+  EXPECT_NEAR(pos.amplitude / A, 1.0, 0.01);
+  EXPECT_NEAR(pos.amplitude / A, w * w / (w * w + kWc * kWc), 1e-5);  // |1/(jw+wc)^2| w^2
+  EXPECT_NEAR(pos.phase, 2 * std::atan(kWc / w), 1e-4);                 // the washout's lead
+  EXPECT_NEAR(rate.amplitude / (A * w), 1.0, 0.01);                     // ydot ~ A w cos(wt)
+}
+
+// bact's accelerometers: h = H sin(w1 t), theta = Th sin(w2 t) reconstructed as q, with the
+// geometry and the signs (h positive down, a positive up) undone.
+TEST(PseudoIntegrator, PitchPlungeFromTwoAccelerometers) {
+  const double H = 0.004, Th = 0.03, w1 = 21.0, w2 = 26.6, x_le = -0.15, x_te = 0.15;
+  BlockHarness h("aeroservo.pseudo_integrator", {{"reference", "bact"}});
+  ASSERT_EQ(h.block().inputs().size(), 2u);
+  EXPECT_EQ(h.block().inputs()[0].name, "a_le");
+  EXPECT_EQ(h.block().outputs_decl()[0].name, "q");
+  EXPECT_EQ(h.block().num_continuous_states(), 4);
+  const double dt = 2e-4;
+  std::vector<double> ts, hs, ths;
+  for (int k = 0; k < 60000; ++k) {
+    const double tm = (k + 0.5) * dt;
+    const double hdd = -H * w1 * w1 * std::sin(w1 * tm), thdd = -Th * w2 * w2 * std::sin(w2 * tm);
+    h.set_input("a_le", {-(hdd + x_le * thdd)});
+    h.set_input("a_te", {-(hdd + x_te * thdd)});
+    h.integrate(dt, 1);
+    const double t = (k + 1) * dt;
+    if (t > 10.0) {
+      ts.push_back(t);
+      const auto q = h.output("q", true);
+      hs.push_back(q[0]);
+      ths.push_back(q[1]);
+    }
+  }
+  const Fit fh = fit_sine(ts, hs, w1), ft = fit_sine(ts, ths, w2);
+  EXPECT_NEAR(fh.amplitude / H, 1.0, 0.01);
+  EXPECT_NEAR(ft.amplitude / Th, 1.0, 0.01);
+  // In phase with the true motion (up to the washout lead), so the signs are right.
+  EXPECT_NEAR(fh.phase, 2 * std::atan(kWc / w1), 1e-3);
+  EXPECT_NEAR(ft.phase, 2 * std::atan(kWc / w2), 1e-3);
+}
+
+// Tustin at 200 Hz, stepped at the hits with the acceleration sampled there.
+TEST(PseudoIntegrator, DiscreteTustinReconstructsASine) {
+  const double A = 0.02, w = 26.6, T = 0.005;
+  BlockHarness h("aeroservo.pseudo_integrator", {{"mode", "channels"}, {"wc", kWc}}, {1},
+                 SampleTime::discrete(T));
+  EXPECT_EQ(h.block().sample_time().kind, SampleKind::kDiscrete);
+  EXPECT_EQ(h.block().num_discrete_states(), 2);
+  EXPECT_TRUE(h.block().output_depends_on(0, 0));  // Tustin has feedthrough
+  std::vector<double> ts, ys;
+  for (int k = 0; k < 2400; ++k) {  // 12 s
+    const double t = k * T;
+    h.set_time(t);
+    h.set_input(0, {-A * w * w * std::sin(w * t)});
+    const double y = h.output(0)[0];
+    h.step_discrete();
+    if (t > 10.0) {
+      ts.push_back(t);
+      ys.push_back(y);
+    }
+  }
+  EXPECT_NEAR(fit_sine(ts, ys, w).amplitude / A, 1.0, 0.01);
+}
+
+// The block's discrete (Ad, Bd, Cd, Dd), probed through step_discrete, against the bilinear
+// substitution s = (2/T)(z-1)/(z+1) in 1/(s+wc)^2 and s/(s+wc)^2 on the unit circle.
+TEST(PseudoIntegrator, DiscreteFrequencyResponseIsTheBilinearSubstitution) {
+  const double T = 0.005;
+  BlockHarness h("aeroservo.pseudo_integrator", {{"mode", "channels"}, {"wc", kWc}}, {1},
+                 SampleTime::discrete(T));
+  Eigen::Matrix2d Ad, Cd;
+  Eigen::Vector2d Bd, Dd;
+  for (int j = 0; j < 3; ++j) {  // j = 0, 1: state e_j, u = 0; j = 2: state 0, u = 1
+    h.xd() = {j == 0 ? 1.0 : 0.0, j == 1 ? 1.0 : 0.0};
+    h.set_input(0, {j == 2 ? 1.0 : 0.0});
+    const auto y0 = h.output(0), y1 = h.output(1);
+    h.step_discrete();
+    const Eigen::Vector2d next(h.xd()[0], h.xd()[1]), y(y0[0], y1[0]);
+    if (j < 2) {
+      Ad.col(j) = next;
+      Cd.col(j) = y;
+    } else {
+      Bd = next;
+      Dd = y;
+    }
+  }
+  for (double w : {0.5, 2.0, 26.6, 300.0}) {
+    const cd z = std::exp(cd(0, w * T));
+    const cd s = (2.0 / T) * (z - 1.0) / (z + 1.0);
+    const cd position = 1.0 / ((s + kWc) * (s + kWc)), rate = s / ((s + kWc) * (s + kWc));
+    const Eigen::Vector2cd x = (z * Eigen::Matrix2cd::Identity() - Ad.cast<cd>()).inverse() * Bd.cast<cd>();
+    const Eigen::Vector2cd H = Cd.cast<cd>() * x + Dd.cast<cd>();
+    EXPECT_NEAR(std::abs(H[0] - position), 0.0, 1e-9 * std::abs(position)) << w;
+    EXPECT_NEAR(std::abs(H[1] - rate), 0.0, 1e-9 * std::abs(rate)) << w;
+  }
+}
+
+TEST(PseudoIntegrator, RejectsCoincidentStations) {
+  EXPECT_THROW(BlockHarness("aeroservo.pseudo_integrator", {{"x_le", 0.1}, {"x_te", 0.1}}), InputError);
+}
+
+}  // namespace
+}  // namespace aeroblocks
