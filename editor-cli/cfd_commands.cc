@@ -1,0 +1,243 @@
+// `aeroblocks cfd steady` and `aeroblocks cfd pitch`: the Euler solver on its own.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "cfd/cases.h"
+#include "editor-cli/commands.h"
+#include "runtime/core/errors.h"
+
+namespace aeroblocks::cli {
+namespace {
+
+// The same rule as the rest of the command line (interactive_terminal() in main.cc), kept
+// local so that these commands can be linked into tests without main.cc.
+bool progress_wanted() { return isatty(1) && std::getenv("CI") == nullptr; }
+
+struct CommonOptions {
+  std::string airfoil = "naca0012";
+  std::string grid = "160x64";
+  double farfield = 20.0;
+  double gamma = 1.4;
+  double mach = 0.0;
+  int threads = 0;
+  int multigrid = 4;
+};
+
+void add_common(CLI::App* cmd, CommonOptions& o) {
+  cmd->add_option("--airfoil", o.airfoil, "NACA 4-digit designation (naca0012) or a Selig .dat file")
+      ->capture_default_str();
+  cmd->add_option("--grid", o.grid, "cells around x cells outwards, e.g. 160x64")->capture_default_str();
+  cmd->add_option("--farfield", o.farfield, "far-field radius in chords")->capture_default_str();
+  cmd->add_option("--gamma", o.gamma, "ratio of specific heats")->capture_default_str();
+  cmd->add_option("--mach", o.mach, "free-stream Mach number")->required();
+  cmd->add_option("--threads", o.threads, "solver threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--multigrid", o.multigrid, "multigrid levels (1: single grid)")->capture_default_str();
+}
+
+cfd::OGrid build_grid(const CommonOptions& o) {
+  cfd::GridSpec spec;
+  char x = 0;
+  std::istringstream in(o.grid);
+  if (!(in >> spec.ni >> x >> spec.nj) || (x != 'x' && x != 'X') || !in.eof())
+    throw InputError(ErrorLocation{"", "", "--grid"}, "expected NIxNJ such as 160x64, got '" + o.grid + "'");
+  spec.farfield_radius = o.farfield;
+  cfd::Airfoil airfoil;
+  try {
+    airfoil = cfd::Airfoil::from_spec(o.airfoil);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(ErrorLocation{"", "", "--airfoil"}, e.what());
+  }
+  try {
+    return cfd::make_ogrid(airfoil, spec);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(ErrorLocation{"", "", "--grid"}, e.what());
+  }
+}
+
+void check_flow(const CommonOptions& o) {
+  if (!(o.mach > 0.0 && o.mach < 0.95))
+    throw InputError(ErrorLocation{"", "", "--mach"}, "expected a subsonic free stream, 0 < M < 0.95");
+  if (!(o.gamma > 1.0 && o.gamma <= 1.67))
+    throw InputError(ErrorLocation{"", "", "--gamma"}, "expected 1 < gamma <= 1.67");
+  if (o.threads < 0) throw InputError(ErrorLocation{"", "", "--threads"}, "expected 0 or more");
+  if (o.multigrid < 1) throw InputError(ErrorLocation{"", "", "--multigrid"}, "expected 1 or more");
+}
+
+cfd::SolverOptions solver_options(const CommonOptions& o) {
+  cfd::SolverOptions s;
+  s.threads = o.threads;
+  s.multigrid_levels = o.multigrid;
+  return s;
+}
+
+std::string format_shocks(const std::vector<double>& xs) {
+  if (xs.empty()) return "none";
+  std::ostringstream out;
+  out.precision(3);
+  for (std::size_t k = 0; k < xs.size(); ++k) out << (k ? ", " : "") << std::fixed << xs[k];
+  return out.str();
+}
+
+void run_steady(const CommonOptions& o, double alpha, double x_moment, int iterations, double drop,
+                const std::string& cp_file, const std::string& vtk_file) {
+  check_flow(o);
+  if (!(x_moment >= 0.0 && x_moment <= 1.0))
+    throw InputError(ErrorLocation{"", "", "--moment-axis"}, "expected a chord fraction in [0, 1]");
+  const auto t0 = std::chrono::steady_clock::now();
+  cfd::SolverOptions so = solver_options(o);
+  so.x_moment = x_moment;
+  cfd::EulerSolver solver(build_grid(o), {o.mach, alpha, o.gamma}, so);
+  cfd::SteadyOptions opts;
+  opts.max_iterations = iterations;
+  opts.residual_drop = drop;
+  const bool progress = progress_wanted();
+  if (progress)
+    opts.progress = [](int it, double res, double cl) {
+      std::fprintf(stderr, "\r  cycle %5d  residual %.2e  C_L %+.5f ", it, res, cl);
+      std::fflush(stderr);
+    };
+  cfd::SteadyResult r;
+  try {
+    r = solver.solve_steady(opts);
+  } catch (const std::runtime_error& e) {
+    throw RunError(e.what());
+  }
+  if (progress) std::fprintf(stderr, "\r%60s\r", "");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto& c = solver.coefficients();
+  const auto shocks = cfd::find_shocks(solver.surface_cp(), o.mach, o.gamma);
+  std::printf("airfoil     %s\n", cfd::Airfoil::from_spec(o.airfoil).name().c_str());
+  std::printf("grid        %d x %d = %d cells, far field %g chords, %d multigrid levels\n", solver.grid().ni,
+              solver.grid().nj, solver.num_cells(), o.farfield, solver.multigrid_levels());
+  std::printf("flow        M %g, alpha %g deg, gamma %g\n", o.mach, alpha, o.gamma);
+  std::printf("C_L         %.5f\n", c.cl);
+  std::printf("C_D         %.5f\n", c.cd);
+  std::printf("C_M         %.5f (about x/c = %g, nose up)\n", c.cm, x_moment);
+  std::printf("cells       %d\n", solver.num_cells());
+  std::printf("iterations  %d\n", r.iterations);
+  std::printf("residual    %.3e drop (%s)\n", r.residual_drop, r.converged ? "converged" : "not converged");
+  std::printf("shocks      upper x/c %s; lower x/c %s\n", format_shocks(shocks.upper).c_str(),
+              format_shocks(shocks.lower).c_str());
+  std::printf("time        %.2f s on %d threads\n", seconds, solver.threads());
+  try {
+    if (!cp_file.empty()) {
+      solver.write_cp_csv(cp_file);
+      std::printf("C_p         %s\n", cp_file.c_str());
+    }
+    if (!vtk_file.empty()) {
+      solver.write_vtk(vtk_file);
+      std::printf("field       %s\n", vtk_file.c_str());
+    }
+  } catch (const std::runtime_error& e) {
+    throw InputError(ErrorLocation{"", "", cp_file.empty() ? "--vtk" : "--cp"}, e.what());
+  }
+}
+
+void run_pitch(const CommonOptions& o, const cfd::PitchCaseSpec& spec, const std::string& out_file) {
+  check_flow(o);
+  if (!(spec.reduced_frequency > 0.0)) throw InputError(ErrorLocation{"", "", "--k"}, "expected k > 0");
+  if (spec.steps_per_cycle < 4) throw InputError(ErrorLocation{"", "", "--steps-per-cycle"}, "expected 4 or more");
+  if (spec.cycles < 1) throw InputError(ErrorLocation{"", "", "--cycles"}, "expected 1 or more");
+  std::ofstream out;
+  if (!out_file.empty()) {
+    out.open(out_file);
+    if (!out) throw InputError(ErrorLocation{"", "", "--out"}, "cannot write " + out_file);
+  }
+  const bool progress = progress_wanted();
+  cfd::PitchCaseResult r;
+  try {
+    r = cfd::run_pitch_case(build_grid(o), o.gamma, spec, solver_options(o),
+                            [&](int n, int steps, const cfd::PitchSample& s) {
+                              if (progress) {
+                                std::fprintf(stderr, "\r  step %5d/%d  alpha %+.3f  C_L %+.5f  sub %d ", n, steps,
+                                             s.alpha_deg, s.cl, s.subiterations);
+                                std::fflush(stderr);
+                              }
+                            });
+  } catch (const std::runtime_error& e) {
+    throw RunError(e.what());
+  }
+  if (progress) std::fprintf(stderr, "\r%70s\r", "");
+  // The last cycle: amplitudes of the loops.
+  const int per = spec.steps_per_cycle;
+  double cl_min = 1e300, cl_max = -1e300, cm_min = 1e300, cm_max = -1e300;
+  for (std::size_t k = r.samples.size() - per; k < r.samples.size(); ++k) {
+    cl_min = std::min(cl_min, r.samples[k].cl), cl_max = std::max(cl_max, r.samples[k].cl);
+    cm_min = std::min(cm_min, r.samples[k].cm), cm_max = std::max(cm_max, r.samples[k].cm);
+  }
+  long sub = 0;
+  for (const auto& s : r.samples) sub += s.subiterations;
+  std::printf("case        M %g, alpha %g + %g sin(omega t) deg, k %g, pivot x/c %g\n", spec.mach, spec.alpha_mean_deg,
+              spec.amplitude_deg, spec.reduced_frequency, spec.pivot);
+  std::printf("cells       %d\n", r.initial.cells);
+  std::printf("steady      C_L %.5f, C_M %.5f, %d cycles, drop %.2e\n", r.initial.coef.cl, r.initial.coef.cm,
+              r.initial.run.iterations, r.initial.run.residual_drop);
+  std::printf("steps       %d (%d per cycle), %.1f pseudo-time cycles per step\n", per * spec.cycles, per,
+              static_cast<double>(sub) / (per * spec.cycles));
+  std::printf("last cycle  C_L %.4f to %.4f (amplitude %.4f); C_M %.4f to %.4f (amplitude %.4f)\n", cl_min, cl_max,
+              0.5 * (cl_max - cl_min), cm_min, cm_max, 0.5 * (cm_max - cm_min));
+  std::printf("time        %.1f s\n", r.seconds);
+  if (out) {
+    out << "t,cycle,alpha_deg,CL,CM,subiterations,residual_drop\n";
+    out.precision(10);
+    for (const auto& s : r.samples)
+      out << s.t << ',' << s.cycle << ',' << s.alpha_deg << ',' << s.cl << ',' << s.cm << ',' << s.subiterations << ','
+          << s.residual_drop << '\n';
+    std::printf("history     %s\n", out_file.c_str());
+  }
+}
+
+}  // namespace
+
+void add_cfd_commands(CLI::App& app) {
+  auto* cfd = app.add_subcommand("cfd", "2-D Euler CFD of an airfoil (steady or forced pitching)");
+  cfd->require_subcommand(1);
+
+  auto common_steady = std::make_shared<CommonOptions>();
+  auto alpha = std::make_shared<double>(0.0);
+  auto x_moment = std::make_shared<double>(0.25);
+  auto iterations = std::make_shared<int>(3000);
+  auto drop = std::make_shared<double>(1e-6);
+  auto cp = std::make_shared<std::string>();
+  auto vtk = std::make_shared<std::string>();
+  auto* steady = cfd->add_subcommand("steady", "steady flow: prints C_L, C_D, C_M, writes the surface C_p");
+  add_common(steady, *common_steady);
+  steady->add_option("--alpha", *alpha, "angle of attack (deg)")->required();
+  steady->add_option("--moment-axis", *x_moment, "C_M reference point, x/c")->capture_default_str();
+  steady->add_option("--iterations", *iterations, "maximum multigrid cycles")->capture_default_str();
+  steady->add_option("--drop", *drop, "residual drop to converge to")->capture_default_str();
+  steady->add_option("--cp", *cp, "surface C_p CSV file (x_over_c, y_over_c, Cp)");
+  steady->add_option("--vtk", *vtk, "VTK file of the flow field");
+  steady->callback([=] { run_steady(*common_steady, *alpha, *x_moment, *iterations, *drop, *cp, *vtk); });
+
+  auto common_pitch = std::make_shared<CommonOptions>();
+  auto spec = std::make_shared<cfd::PitchCaseSpec>();
+  auto out = std::make_shared<std::string>();
+  auto* pitch = cfd->add_subcommand("pitch", "forced pitching: C_L, C_M against alpha and time (AGARD CT5 defaults)");
+  add_common(pitch, *common_pitch);
+  pitch->add_option("--mean", spec->alpha_mean_deg, "mean angle of attack (deg)")->capture_default_str();
+  pitch->add_option("--amplitude", spec->amplitude_deg, "pitch amplitude (deg)")->capture_default_str();
+  pitch->add_option("--k", spec->reduced_frequency, "reduced frequency omega c / (2 V)")->capture_default_str();
+  pitch->add_option("--pivot", spec->pivot, "pitch axis x/c (C_M is about it)")->capture_default_str();
+  pitch->add_option("--steps-per-cycle", spec->steps_per_cycle, "physical time steps per cycle")->capture_default_str();
+  pitch->add_option("--cycles", spec->cycles, "cycles to run")->capture_default_str();
+  pitch->add_option("--subiterations", spec->step.max_subiterations, "maximum pseudo-time cycles per step")
+      ->capture_default_str();
+  pitch->add_option("--drop", spec->step.subiteration_drop, "pseudo-time residual drop per step")->capture_default_str();
+  pitch->add_option("--out", *out, "CSV of t, cycle, alpha_deg, CL, CM per step");
+  pitch->callback([=] {
+    spec->mach = common_pitch->mach;
+    run_pitch(*common_pitch, *spec, *out);
+  });
+}
+
+}  // namespace aeroblocks::cli
