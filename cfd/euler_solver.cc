@@ -621,6 +621,10 @@ StepResult EulerSolver::advance(double dt, const Motion& m, const StepOptions& o
   return r;
 }
 
+double EulerSolver::steady_cycle(double cfl) {
+  return cycle(0, cur_->U.data(), TimeTerm{}, nullptr, cfl);
+}
+
 double EulerSolver::residual_norm() {
   set_motion(cur_->motion);
   circulation_ = cur_->circulation;

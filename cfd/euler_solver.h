@@ -141,6 +141,9 @@ class EulerSolver {
 
   // One flux evaluation and residual norm of the current state (benchmarks, tests).
   double residual_norm();
+  // One steady pseudo-time iteration (a multigrid cycle; one LU-SGS iteration with a single
+  // level) on the current state at the given CFL, returning the residual norm before it.
+  double steady_cycle(double cfl);
   // Maximum |U - U_inf| over all cells and components (free-stream preservation tests).
   double max_deviation_from_freestream() const;
 
