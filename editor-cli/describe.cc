@@ -53,6 +53,21 @@ std::string width_text(int width, int example) {
   return example >= 0 ? "inherited (" + std::to_string(example) + " with 1-wide inputs)" : "inherited";
 }
 
+// Words of `text` on lines of at most `width` columns, each indented by `indent`.
+std::string wrap(const std::string& text, std::size_t indent, std::size_t width) {
+  std::istringstream words(text);
+  std::string out, line, word;
+  while (words >> word) {
+    if (!line.empty() && indent + line.size() + 1 + word.size() > width) {
+      out += std::string(indent, ' ') + line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+  }
+  if (!line.empty()) out += std::string(indent, ' ') + line + "\n";
+  return out;
+}
+
 std::string pad(const std::string& s, std::size_t n) { return s.size() >= n ? s + " " : s + std::string(n - s.size(), ' '); }
 
 }  // namespace
@@ -141,7 +156,11 @@ BlockDescription describe_block(const std::string& type) {
   d.declared_sample_time = block->sample_time().describe();
   // States may be sized from the input widths (a scalar x0 takes the input's width).
   const Block& sized = probe ? *probe : *block;
-  if (probe && any_inherited) d.states_note = "with 1-wide inputs";
+  if (probe && any_inherited &&
+      (probe->num_continuous_states() != block->num_continuous_states() ||
+       probe->num_discrete_states() != block->num_discrete_states() ||
+       probe->num_zero_crossings() != block->num_zero_crossings() || probe->num_modes() != block->num_modes()))
+    d.states_note = "with 1-wide inputs";
   d.continuous_states = sized.num_continuous_states();
   d.discrete_states = sized.num_discrete_states();
   d.zero_crossings = sized.num_zero_crossings();
@@ -153,7 +172,7 @@ BlockDescription describe_block(const std::string& type) {
 std::string describe_text(const BlockDescription& d) {
   std::ostringstream s;
   s << d.type << ": " << d.summary << "\n";
-  if (!d.description.empty()) s << "\n  " << d.description << "\n";
+  if (!d.description.empty()) s << "\n" << wrap(d.description, 2, 92);
   s << "\nParameters:";
   if (d.params.empty()) s << " none";
   s << "\n";
@@ -174,7 +193,7 @@ std::string describe_text(const BlockDescription& d) {
       for (const auto& x : p.choices) c += (c.empty() ? "" : ", ") + ("\"" + x + "\"");
       extra.push_back("one of " + c);
     }
-    if (!p.reference.empty()) extra.push_back("read from the reference file at " + p.reference + " when not given");
+    if (!p.reference.empty()) extra.push_back("if not given: reference file at " + p.reference);
     if (!extra.empty()) {
       s << "  " << std::string(name_w + 2, ' ');
       for (std::size_t i = 0; i < extra.size(); ++i) s << (i ? "; " : "") << extra[i];
@@ -192,13 +211,14 @@ std::string describe_text(const BlockDescription& d) {
     std::size_t w = 4;
     for (const auto& p : list) w = std::max(w, p.name.size());
     for (const auto& p : list) {
-      s << "  " << pad(p.name, w + 2) << pad("width " + width_text(p.width, p.example_width), 36);
+      s << "  " << pad(p.name, w + 2) << "width " << width_text(p.width, p.example_width);
       if (outputs) {
         std::string ft;
         for (const auto& f : p.feedthrough) ft += (ft.empty() ? "" : ", ") + f;
-        s << pad(ft.empty() ? "no direct feedthrough" : "feedthrough from " + ft, 28);
+        s << "; " << (ft.empty() ? "no direct feedthrough" : "direct feedthrough from " + ft);
       }
-      s << p.doc << "\n";
+      s << "\n";
+      if (!p.doc.empty()) s << "  " << std::string(w + 2, ' ') << p.doc << "\n";
     }
   };
   ports("Inputs", d.inputs, false);

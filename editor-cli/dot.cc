@@ -226,7 +226,8 @@ std::string diagram_to_dot(const Document& doc, const std::string& file, const R
     }
     label += "}";
     const auto color = colors.find(id);
-    s << "  " << quote(id) << " [label=" << quote(label) << ", fillcolor=" << quote(color == colors.end() ? "#ffffff" : color->second)
+    // The label is already escaped for a record (which includes quotes and backslashes).
+    s << "  " << quote(id) << " [label=\"" << label << "\", fillcolor=" << quote(color == colors.end() ? "#ffffff" : color->second)
       << (color == colors.end() || rates.at(id).kind == RateClass::kInherited ? ", style=\"filled,dashed\"" : "")
       << ", tooltip=" << quote(id + " (" + type + ")" + (rate == rates.end() ? "" : ": " + rate->second.text())) << "];\n";
   }
@@ -257,12 +258,13 @@ std::string diagram_to_dot(const Document& doc, const std::string& file, const R
         break;
       }
   if (!legend.empty()) {
-    s << "  subgraph cluster_rates {\n    label=\"sample rates\"; fontsize=10; color=\"#bbbbbb\"; style=rounded;\n";
-    for (std::size_t i = 0; i < legend.size(); ++i)
-      s << "    " << quote("rate " + std::to_string(i)) << " [shape=box, label=" << quote(legend[i].first)
-        << ", fillcolor=" << quote(legend[i].second) << (legend[i].first == "inherited" ? ", style=\"filled,dashed\"" : "")
-        << "];\n";
-    s << "  }\n";
+    // One table node, so that the legend stays compact whatever the layout.
+    s << "  legend [shape=plaintext, style=\"\", label=<<TABLE BORDER=\"0\" CELLBORDER=\"1\" CELLSPACING=\"0\" "
+         "CELLPADDING=\"4\" COLOR=\"#888888\"><TR><TD BORDER=\"0\"><B>sample rates</B></TD></TR>";
+    for (const auto& [text, color] : legend)
+      s << "<TR><TD BGCOLOR=\"" << color << "\"" << (text == "inherited" ? " STYLE=\"dashed\"" : "") << ">" << text
+        << "</TD></TR>";
+    s << "</TABLE>>];\n";
   }
   s << "}\n";
   return s.str();

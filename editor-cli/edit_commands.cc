@@ -1,13 +1,23 @@
 // The diagram-editing commands: new, add, connect, disconnect, set, rm, rename, record,
-// param; and the inspection commands describe and dot. Each edit validates the result and
+// param; the inspection commands describe, dot and report; and sweep. Each edit validates the result and
 // writes the file atomically, or prints it with --dry-run; a refusal is an InputError
 // (exit 2) and leaves the file as it was.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <set>
+#include <sstream>
+#include <thread>
 
 #include "editor-cli/commands.h"
 #include "editor-cli/describe.h"
@@ -15,6 +25,8 @@
 #include "editor-cli/dot.h"
 #include "runtime/core/errors.h"
 #include "runtime/core/registry.h"
+#include "runtime/graph/compiler.h"
+#include "runtime/sim/simulator.h"
 
 namespace aeroblocks::cli {
 
@@ -38,6 +50,286 @@ void run_edit(const EditArgs& args, const std::string& done,
   std::ostream& notes = args.dry_run ? std::cerr : std::cout;
   edit::edit_file(args.file, args.dry_run, std::cout, notes, edit);
   if (!args.dry_run && !done.empty()) std::cout << done << "\n";
+}
+
+// ---- sweep ----------------------------------------------------------------------------
+
+std::string short_number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.10g", v);
+  return buffer;
+}
+
+// NAME=START:STOP:STEP (STOP included), NAME=A,B,C, or NAME=VALUE.
+struct SweepAxis {
+  std::string name;
+  std::vector<std::string> values;
+};
+
+SweepAxis parse_axis(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw InputError(ErrorLocation{"", "", "--set"}, "expected NAME=START:STOP:STEP, NAME=A,B,C or NAME=VALUE, got \"" + text + "\"");
+  SweepAxis axis{text.substr(0, eq), {}};
+  const std::string spec = text.substr(eq + 1);
+  auto number = [&](const std::string& s) {
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || *end != '\0' || !std::isfinite(v))
+      throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "expected a number in the range, got \"" + s + "\"");
+    return v;
+  };
+  if (spec.find(':') != std::string::npos) {
+    std::vector<std::string> parts(1);
+    for (char c : spec) {
+      if (c == ':') parts.emplace_back();
+      else parts.back() += c;
+    }
+    if (parts.size() != 3)
+      throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "expected START:STOP:STEP, got \"" + spec + "\"");
+    const double start = number(parts[0]), stop = number(parts[1]), step = number(parts[2]);
+    if (step == 0 || (stop - start) / step < 0)
+      throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "the step must be non-zero and go from START towards STOP");
+    const double count = std::floor((stop - start) / step + 1e-9) + 1;
+    if (count > 10000) throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "more than 10000 points");
+    // k * step from the start, never accumulated, so 100:130:5 gives exactly 100, 105, ...
+    for (long k = 0; k < static_cast<long>(count); ++k) axis.values.push_back(short_number(start + k * step));
+  } else {
+    std::stringstream in(spec);
+    for (std::string v; std::getline(in, v, ',');)
+      if (!v.empty()) axis.values.push_back(v);
+  }
+  return axis;
+}
+
+struct SweepPoint {
+  std::vector<Override> overrides;
+  std::string label;  // "V=105_rtol=1e-08"
+  std::filesystem::path csv;
+  SimulationResult result;
+  std::string error;
+  bool input_error = false;
+};
+
+std::string file_safe(std::string s) {
+  for (char& c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '=' || c == '.' || c == '-' || c == '+' || c == '_')) c = '_';
+  return s;
+}
+
+struct SweepArgs {
+  std::string file;
+  std::vector<std::string> sets;
+  std::vector<std::string> fixed;
+  std::string out_dir;
+  int jobs = 0;
+  double stop = 0;
+  bool stop_given = false;
+};
+
+void run_sweep(const SweepArgs& args) {
+  namespace fs = std::filesystem;
+  if (args.sets.empty()) throw InputError(ErrorLocation{args.file, "", "--set"}, "expected at least one --set NAME=START:STOP:STEP");
+  std::vector<SweepAxis> axes;
+  for (const auto& s : args.sets) axes.push_back(parse_axis(s));
+  std::vector<Override> common;
+  for (const auto& f : args.fixed) common.push_back(parse_override(f));
+  if (args.stop_given) common.push_back({"time.stop", short_number(args.stop)});
+
+  // The Cartesian product of the axes, the last axis varying fastest.
+  std::vector<SweepPoint> points(1);
+  for (const auto& axis : axes) {
+    std::vector<SweepPoint> next;
+    for (const auto& p : points)
+      for (const auto& v : axis.values) {
+        SweepPoint q = p;
+        q.overrides.push_back({axis.name, v});
+        q.label += (q.label.empty() ? "" : "_") + axis.name + "=" + v;
+        next.push_back(q);
+      }
+    points = next;
+  }
+  const std::string stem = fs::path(args.file).stem().string();
+  const fs::path dir = args.out_dir.empty() ? fs::path("out") / (stem + "_sweep") : fs::path(args.out_dir);
+  fs::create_directories(dir);
+  for (auto& p : points) {
+    p.csv = dir / (stem + "_" + file_safe(p.label) + ".csv");
+    p.overrides.insert(p.overrides.begin(), common.begin(), common.end());
+  }
+  // Bad input shows before any thread starts: the first point must compile.
+  compile_diagram(load_diagram(args.file, points.front().overrides));
+
+  const unsigned jobs = std::max(1u, std::min<unsigned>(args.jobs > 0 ? args.jobs : std::max(1u, std::thread::hardware_concurrency()),
+                                                       static_cast<unsigned>(points.size())));
+  std::atomic<std::size_t> next{0};
+  std::mutex print;
+  std::size_t done = 0;
+  const auto started = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (std::size_t i = next++; i < points.size(); i = next++) {
+      SweepPoint& p = points[i];
+      try {
+        p.result = simulate_file(args.file, p.overrides);
+        write_csv(p.result, p.csv);
+        if (!p.result.ok) p.error = p.result.error;
+      } catch (const InputError& e) {
+        p.error = e.what();
+        p.input_error = true;
+      } catch (const std::exception& e) {
+        p.error = e.what();
+      }
+      std::lock_guard lock(print);
+      ++done;
+      std::cerr << "[" << done << "/" << points.size() << "] " << p.label << ": "
+                << (p.error.empty() ? "ok" : "failed: " + p.error) << "\n";
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned t = 0; t < jobs; ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  // Summary: one row per point; per recorded signal its final value and largest magnitude.
+  std::vector<std::string> signals;
+  for (const auto& p : points)
+    if (p.result.columns.size() > 1) {
+      signals.assign(p.result.columns.begin() + 1, p.result.columns.end());
+      break;
+    }
+  std::vector<std::string> header;
+  for (const auto& a : axes) header.push_back(a.name);
+  header.insert(header.end(), {"ok", "rows", "seconds"});
+  for (const auto& s : signals) {
+    header.push_back(s + "_final");
+    header.push_back(s + "_max_abs");
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& p : points) {
+    std::vector<std::string> row;
+    for (std::size_t a = 0; a < axes.size(); ++a) row.push_back(p.overrides[common.size() + a].value);
+    row.push_back(p.error.empty() ? "yes" : "no");
+    row.push_back(std::to_string(p.result.rows()));
+    row.push_back(short_number(p.result.stats.wall_seconds));
+    for (const auto& s : signals) {
+      const int c = p.result.column(s);
+      if (c < 0 || p.result.rows() == 0) {
+        row.insert(row.end(), {"", ""});
+        continue;
+      }
+      double max_abs = 0;
+      for (std::size_t r = 0; r < p.result.rows(); ++r) max_abs = std::max(max_abs, std::abs(p.result.at(r, c)));
+      row.push_back(short_number(p.result.at(p.result.rows() - 1, c)));
+      row.push_back(short_number(max_abs));
+    }
+    rows.push_back(row);
+  }
+  const fs::path summary = dir / "summary.csv";
+  {
+    std::ofstream out(summary);
+    for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << header[i];
+    out << "\n";
+    for (const auto& row : rows) {
+      for (std::size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i];
+      out << "\n";
+    }
+    if (!out) throw RunError("cannot write " + summary.string());
+  }
+  // The same table for people: aligned columns.
+  std::vector<std::size_t> width(header.size());
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    width[i] = header[i].size();
+    for (const auto& row : rows) width[i] = std::max(width[i], row[i].size());
+  }
+  for (std::size_t i = 0; i < header.size(); ++i) std::cout << (i ? "  " : "") << std::setw(static_cast<int>(width[i])) << header[i];
+  std::cout << "\n";
+  for (const auto& row : rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) std::cout << (i ? "  " : "") << std::setw(static_cast<int>(width[i])) << row[i];
+    std::cout << "\n";
+  }
+  std::size_t failed = 0;
+  for (const auto& p : points) failed += !p.error.empty();
+  std::cout << "wrote " << points.size() << " CSV files and " << summary.string() << " (" << jobs << " threads, "
+            << short_number(wall) << " s)\n";
+  if (failed) {
+    const bool all_input = std::all_of(points.begin(), points.end(), [](const SweepPoint& p) { return p.error.empty() || p.input_error; });
+    const std::string message = std::to_string(failed) + " of " + std::to_string(points.size()) +
+                                " points failed; the first: " +
+                                std::find_if(points.begin(), points.end(), [](const SweepPoint& p) { return !p.error.empty(); })->error;
+    if (all_input) throw InputError(message);
+    throw RunError(message);
+  }
+}
+
+// ---- report ---------------------------------------------------------------------------
+
+void print_report(const std::string& file) {
+  const auto doc = edit::read_document(file);
+  auto diagram = compile_diagram(parse_diagram(doc, file), CompileOptions{.allow_unconnected_inputs = true});
+  const auto& d = *diagram;
+  std::cout << d.spec.name << " (" << file << "): " << d.blocks.size() << " blocks, " << d.nx << " continuous states, "
+            << d.nxd << " discrete states, " << d.nzc << " zero-crossing surfaces\n";
+  std::cout << "time " << d.spec.time.start << " .. " << d.spec.time.stop << " s, tick " << d.spec.time.tick
+            << " s; solver " << d.spec.solver.method << " (rtol " << d.spec.solver.rtol << ", atol " << d.spec.solver.atol
+            << ")\n";
+
+  std::cout << "\nRates:\n";
+  bool any_continuous = false;
+  for (const auto& b : d.blocks) any_continuous |= b.kind == RateKind::kContinuous;
+  if (any_continuous) std::cout << "  continuous\n";
+  for (std::size_t r = 0; r < d.rates.size(); ++r) {
+    std::vector<std::string> critical;
+    for (const auto& b : d.blocks)
+      if (b.kind == RateKind::kDiscrete && (b.rate_mask >> r & 1u) && b.feeds_continuous) critical.push_back(b.id);
+    std::cout << "  discrete " << short_number(d.rates[r].period_seconds) << " s";
+    if (d.rates[r].offset != 0) std::cout << " (offset " << short_number(d.rates[r].offset_seconds) << " s)";
+    if (critical.empty()) std::cout << ": hits do not restart the solver\n";
+    else {
+      std::cout << ": critical hits (restart the solver) through ";
+      for (std::size_t i = 0; i < critical.size(); ++i) std::cout << (i ? ", " : "") << critical[i];
+      std::cout << "\n";
+    }
+  }
+
+  std::cout << "\nBlocks in execution order:\n";
+  std::set<int> listed;
+  std::size_t id_w = 2, type_w = 4;
+  for (const auto& b : d.blocks) {
+    id_w = std::max(id_w, b.id.size());
+    type_w = std::max(type_w, b.block->type().size());
+  }
+  int position = 0;
+  for (int index : d.schedule) {
+    if (!listed.insert(index).second) continue;  // a block evaluated in several parts is listed once
+    const auto& b = d.blocks[index];
+    std::cout << "  " << std::setw(3) << ++position << "  " << std::left << std::setw(static_cast<int>(id_w)) << b.id << "  "
+              << std::setw(static_cast<int>(type_w)) << b.block->type() << std::right << "  " << d.rate_text(b);
+    if (b.nx) std::cout << ", " << b.nx << " continuous states";
+    if (b.nxd) std::cout << ", " << b.nxd << " discrete states";
+    if (b.nzc) std::cout << ", " << b.nzc << " zero crossings";
+    if (b.feeds_continuous) std::cout << ", feeds the continuous part";
+    std::cout << "\n";
+  }
+  for (std::size_t i = 0; i < d.blocks.size(); ++i)
+    if (!listed.count(static_cast<int>(i)))
+      std::cout << "       " << d.blocks[i].id << "  (not scheduled: " << d.rate_text(d.blocks[i]) << ")\n";
+
+  // Warnings: the compiler's, then unconnected ports (an output nobody reads nor records).
+  std::vector<std::string> warnings = d.warnings;
+  std::set<std::string> read;
+  for (const auto& l : d.spec.links) read.insert(l.from.text());
+  for (const auto& r : d.spec.records) read.insert(r.signal.text());
+  for (const auto& b : d.blocks) {
+    for (const auto& o : b.block->outputs_decl())
+      if (!read.count(b.id + "." + o.name) &&
+          std::none_of(warnings.begin(), warnings.end(), [&](const std::string& w) {
+            return w.find(b.id + "." + o.name) != std::string::npos;  // the compiler said it already
+          }))
+        warnings.push_back("unconnected output " + b.id + "." + o.name);
+    for (std::size_t i = 0; i < b.input_signal.size(); ++i)
+      if (b.input_signal[i] < 0) warnings.push_back("unconnected input " + b.id + "." + b.block->inputs()[i].name + " (run will refuse it)");
+  }
+  std::cout << "\nWarnings:" << (warnings.empty() ? " none" : "") << "\n";
+  for (const auto& w : warnings) std::cout << "  " << w << "\n";
 }
 
 }  // namespace
@@ -210,6 +502,23 @@ void add_edit_commands(CLI::App& app) {
       }
       if (out->empty() && png->empty()) std::cout << text;
     });
+  }
+  {
+    auto args = std::make_shared<SweepArgs>();
+    auto* sub = app.add_subcommand("sweep", "run a parameter sweep in parallel: one CSV per point and a summary table");
+    sub->add_option("FILE", args->file, "the diagram file")->required()->check(CLI::ExistingFile);
+    sub->add_option("--set", args->sets, "NAME=START:STOP:STEP (STOP included), NAME=A,B,C; several: every combination")->required();
+    sub->add_option("--fix", args->fixed, "NAME=VALUE held for every point (as run --set)");
+    sub->add_option("--out", args->out_dir, "directory for the CSV files (default out/<diagram>_sweep)");
+    sub->add_option("--jobs,-j", args->jobs, "threads (default: one per core)");
+    sub->add_option("--stop", args->stop, "stop time in seconds")->each([args](const std::string&) { args->stop_given = true; });
+    sub->callback([args] { run_sweep(*args); });
+  }
+  {
+    auto file = std::make_shared<std::string>();
+    auto* sub = app.add_subcommand("report", "blocks in execution order with their resolved rates, states, critical hits and warnings");
+    sub->add_option("FILE", *file, "the diagram file")->required();
+    sub->callback([file] { print_report(*file); });
   }
 }
 

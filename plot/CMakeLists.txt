@@ -6,6 +6,8 @@ if(AEROBLOCKS_PLOT_SOURCES)
   target_include_directories(aeroblocks_plot PUBLIC ${CMAKE_SOURCE_DIR})
   # InputError / RunError and did_you_mean come from the runtime core.
   target_link_libraries(aeroblocks_plot PUBLIC aeroblocks_runtime)
+  # Consumers (the run command) know that plot_result() exists.
+  target_compile_definitions(aeroblocks_plot PUBLIC AEROBLOCKS_HAVE_PLOT=1)
   if(Qt6_FOUND)
     target_link_libraries(aeroblocks_plot PRIVATE Qt6::Gui Qt6::Svg)
     target_compile_definitions(aeroblocks_plot PUBLIC AEROBLOCKS_HAVE_QT=1)

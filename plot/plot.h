@@ -11,6 +11,10 @@
 #include <string>
 #include <vector>
 
+namespace aeroblocks {
+struct SimulationResult;  // runtime/sim/simulator.h
+}
+
 namespace aeroblocks::plot {
 
 struct Series {
@@ -85,5 +89,16 @@ Figure figure_from_table(const Table& table, const std::string& title = "",
 // b share one panel; empty: every column).
 void plot_csv(const std::filesystem::path& csv, const std::filesystem::path& out,
               const std::vector<std::string>& columns = {}, const std::string& title = "");
+
+// Panels for a simulation's recorded signals: the elements of one vector signal (columns
+// named stem_1, stem_2, ...) share a panel; every other column has its own; with many
+// signals, panels hold up to four. The x axis is the time column.
+Figure figure_from_columns(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& values,
+                           const std::string& title);
+
+// `aeroblocks run --plot FILE`: renders the recorded signals to FILE (.png or .svg).
+// Returns false with the reason in `error` instead of throwing.
+bool plot_result(const SimulationResult& result, const std::string& title, const std::filesystem::path& out,
+                 std::string* error);
 
 }  // namespace aeroblocks::plot

@@ -22,4 +22,7 @@ set(editor_test_libs CLI11::CLI11)
 if(TARGET aeroblocks_plot)
   list(APPEND editor_test_libs aeroblocks_plot)
 endif()
-aeroblocks_add_test(editor_tests edit_test.cc describe_test.cc dot_test.cc ${editor_sources} LIBS ${editor_test_libs})
+aeroblocks_add_test(editor_tests edit_test.cc describe_test.cc dot_test.cc workflow_test.cc ${editor_sources}
+  LIBS ${editor_test_libs})
+# The shipped diagrams (diagrams/bact_*.json) are read from the source tree.
+target_compile_definitions(editor_tests PRIVATE AEROBLOCKS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -48,7 +48,9 @@ TEST(Dot, DeclaredRatesColourEachRate) {
   EXPECT_NE(dot.find("<o_y> y (rec)"), std::string::npos);  // recorded signals are marked
   EXPECT_NE(dot.find("fillcolor=\"" + colors.at("fast") + "\""), std::string::npos);
   EXPECT_NE(dot.find("discrete 0.002 s"), std::string::npos);
-  EXPECT_NE(dot.find("cluster_rates"), std::string::npos);
+  EXPECT_NE(dot.find("sample rates"), std::string::npos);
+  // The rate goes on a second line of the title field (a record line break, not a literal).
+  EXPECT_NE(dot.find("{fast|discrete.unit_delay\\ndiscrete 0.002 s}"), std::string::npos) << dot;
 }
 
 TEST(Dot, ColouringTakesAResolvedRateMap) {

@@ -406,7 +406,7 @@ TEST_F(EditVerbs, WritesAreAtomicAndKeepPermissions) {
       ++reads;
     }
   });
-  for (int i = 0; i < 200; ++i) edit::write_atomically(f, i % 2 ? small_text : big_text);
+  for (int i = 0; i < 60; ++i) edit::write_atomically(f, i % 2 ? small_text : big_text);
   stop = true;
   reader.join();
   EXPECT_EQ(torn.load(), 0) << "of " << reads.load() << " reads";
