@@ -1,11 +1,12 @@
-// Counts heap allocations made on a thread while its g_counting is set (the simulation loop
-// and therefore the RemoteBlock's steps must not allocate).
+// Counts heap allocations in every thread of the process while g_counting is set: the
+// simulation loop, hence the RemoteBlock's steps, and the server's steps must not allocate.
+#include <atomic>
 #include <cstdlib>
 #include <new>
 
 namespace aeroblocks::cosim::testing {
-thread_local bool g_counting = false;
-thread_local long g_allocations = 0;
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
 }  // namespace aeroblocks::cosim::testing
 
 using aeroblocks::cosim::testing::g_allocations;

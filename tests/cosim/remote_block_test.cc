@@ -3,6 +3,7 @@
 // trip per discrete hit, no allocation per step.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <new>
@@ -11,10 +12,10 @@
 #include "runtime/core/errors.h"
 #include "tests/cosim/cosim_test_support.h"
 
-// Heap allocations on this thread (allocation_counter.cc replaces operator new).
+// Heap allocations in the process (allocation_counter.cc replaces operator new).
 namespace aeroblocks::cosim::testing {
-extern thread_local bool g_counting;
-extern thread_local long g_allocations;
+extern std::atomic<bool> g_counting;
+extern std::atomic<long> g_allocations;
 }  // namespace aeroblocks::cosim::testing
 using aeroblocks::cosim::testing::g_allocations;
 using aeroblocks::cosim::testing::g_counting;
@@ -283,7 +284,7 @@ TEST(CosimRemote, StepsAreAllocationFree) {
     proxied.discrete_update(k * 0.01);
   }
   g_counting = false;
-  EXPECT_EQ(g_allocations, 0);
+  EXPECT_EQ(g_allocations.load(), 0);  // neither the client nor the server thread allocated
   remote->finish();
 }
 
