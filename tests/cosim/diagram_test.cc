@@ -87,6 +87,35 @@ TEST(CosimDiagram, BactDigitalLoopWithRemoteAeroAndControllerIsBitIdentical) {
             << remote.stats.sample_hits << ", rhs " << remote.stats.rhs_evaluations << "\n";
 }
 
+TEST(CosimDiagram, BactWithRemoteCfdBlockOnACoarseGridIsBitIdentical) {
+  // The CFD block is discrete (one physical step per 5 ms hit) with its flow field as
+  // internal state: one exchange per hit, the field never leaves the server.
+  json doc = load("bact_cfd_open_loop.json");
+  doc["time"]["stop"] = 0.05;
+  auto& params = block_of(doc, "aero")["params"];
+  params["ni"] = 64;
+  params["nj"] = 16;
+  params["multigrid_levels"] = 3;
+  params["threads"] = 1;
+  const SimulationResult in_process = run_document(doc, "cfd_local");
+  ASSERT_TRUE(in_process.ok) << in_process.error;
+
+  ServerThread cfd_server;
+  block_of(doc, "aero")["remote"] = {{"host", "127.0.0.1"}, {"port", cfd_server.port()}, {"timeout_s", 30}};
+  const SimulationResult remote = run_document(doc, "cfd_remote");
+  ASSERT_TRUE(remote.ok) << remote.error;
+  ASSERT_EQ(in_process.columns, remote.columns);
+  ASSERT_EQ(in_process.rows(), remote.rows());
+  EXPECT_EQ(bits(in_process.data), bits(remote.data));
+  const auto cl = remote.series("CL");
+  EXPECT_NE(cl.front(), cl.back());  // the flow responds to the motion: not a constant
+  const long requests = requests_in_log(cfd_server);
+  EXPECT_GE(requests, remote.stats.sample_hits);
+  EXPECT_LE(requests, remote.stats.sample_hits + 1);
+  std::cout << "CFD in process " << in_process.stats.wall_seconds << " s, remote " << remote.stats.wall_seconds
+            << " s, " << requests << " exchanges for " << remote.stats.sample_hits << " hits\n";
+}
+
 TEST(CosimDiagram, LostServerEndsTheRunKeepingTheRecordedRows) {
   json doc = load("bact_digital_pi.json");
   doc["time"]["stop"] = 0.5;
