@@ -102,6 +102,7 @@ struct RemoteBlockRequest {
   std::optional<SampleTime> sample_time;
   nlohmann::json remote;             // the diagram's "remote" object
   std::string file;                  // for error messages
+  double tick = 1e-9;                // the diagram's time quantum (seconds)
 };
 using RemoteBlockFactory = std::function<std::unique_ptr<Block>(
     std::unique_ptr<Block> local_declaration, const RemoteBlockRequest& request)>;

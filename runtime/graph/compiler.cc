@@ -126,7 +126,7 @@ class Compiler {
         if (!factory) fail(bs.id, "remote", "co-simulation is not available in this program");
         Params resolved(BlockRegistry::global().find(bs.type)->schema.params, bs.params, env, bs.id);
         made = factory(std::move(made), RemoteBlockRequest{bs.id, bs.type, resolved.resolved(), bs.sample_time,
-                                                            bs.remote, spec.file});
+                                                            bs.remote, spec.file, spec.time.tick});
       }
       cb.block = std::move(made);
       out_->blocks.push_back(std::move(cb));

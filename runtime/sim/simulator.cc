@@ -45,13 +45,22 @@ Simulator::Simulator(CompiledDiagram& diagram, SimulationOptions options)
 
   const auto& spec = diagram.spec;
   std::string method = spec.solver.method;
-  if (method == "auto") method = "cvode-bdf";
-  if (method == "exact-lti") {
-    throw InputError(ErrorLocation{spec.file, "", "solver/method"}, "exact-lti is not available yet; use cvode-bdf");
+  // exact-lti needs every block evaluated inside the solver to be linear time invariant
+  // (with modes frozen); "auto" takes it when it applies, CVODE BDF otherwise.
+  std::string not_lti;
+  for (const auto& cb : diagram.blocks) {
+    if (cb.kind == RateKind::kContinuous && !cb.block->is_linear_time_invariant())
+      not_lti += (not_lti.empty() ? "" : ", ") + cb.id + " (" + cb.block->type() + ")";
+  }
+  if (method == "auto") method = not_lti.empty() ? "exact-lti" : "cvode-bdf";
+  if (method == "exact-lti" && !not_lti.empty()) {
+    throw InputError(ErrorLocation{spec.file, "", "solver/method"},
+                     "exact-lti needs a continuous part that is linear and time invariant; these blocks are not: " + not_lti);
   }
   stats_.method = has_continuous_ ? method : "none (no continuous state)";
   if (has_continuous_) {
-    IntegratorSettings settings{method, spec.solver.rtol, spec.solver.atol, spec.solver.max_step, spec.solver.step};
+    IntegratorSettings settings{method, spec.solver.rtol, spec.solver.atol, spec.solver.max_step, spec.solver.step,
+                                spec.time.tick};
     integrator_ = make_integrator(*this, settings);
   }
   if (spec.output_period) record_period_ = diagram.to_ticks(*spec.output_period, "", "output/period");
@@ -89,6 +98,15 @@ int Simulator::rhs(double t, const double* x, double* xdot) {
     block_failure_ = std::current_exception();
     return -1;
   }
+}
+
+std::uint64_t Simulator::modes_signature() const {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the mode vector
+  for (int m : context_.modes) {
+    h ^= static_cast<std::uint64_t>(static_cast<std::uint32_t>(m));
+    h *= 1099511628211ULL;
+  }
+  return h;
 }
 
 int Simulator::roots(double t, const double* x, double* g) {
@@ -130,6 +148,7 @@ void Simulator::initialize() {
     std::copy(context_.x.begin(), context_.x.end(), x_work_.begin());
     integrator_->reset(t_, x_work_.data());
     integrator_started_ = true;
+    context_.outputs_continuous(t_, context_.x.data());
   }
   record(t_);
   next_record_ = tick_ + record_period_;
@@ -169,6 +188,9 @@ void Simulator::do_hit(std::uint64_t due) {
     if (integrator_started_) {
       std::copy(context_.x.begin(), context_.x.end(), x_work_.begin());
       integrator_->reset(t_, x_work_.data());
+      // A reset may evaluate the right-hand side elsewhere (exact-lti reads f(0)): make the
+      // signals those of t again before anything records them.
+      context_.outputs_continuous(t_, context_.x.data());
     }
     ++stats_.critical_hits;
   }
@@ -179,8 +201,8 @@ void Simulator::handle_event() {
   integrator_->root_directions(directions_.data());
   context_.outputs_continuous(t_, context_.x.data());
   context_.on_zero_crossings(t_, context_.x.data(), directions_.data());
-  context_.outputs_continuous(t_, context_.x.data());
   integrator_->reset(t_, x_work_.data());
+  context_.outputs_continuous(t_, context_.x.data());
 }
 
 void Simulator::integrate_to(Tick hit) {

@@ -99,6 +99,7 @@ class Simulator final : private OdeSystem {
   int num_roots() const override { return diagram_.nzc; }
   int rhs(double t, const double* x, double* xdot) override;
   int roots(double t, const double* x, double* g) override;
+  std::uint64_t modes_signature() const override;
 
   void integrate_to(Tick hit);
   void do_hit(std::uint64_t due);

@@ -60,6 +60,7 @@ void CvodeIntegrator::reset(double t, const double* x) {
     // an input jump, so the old scale is a far better first guess than CVODE's estimate.
     sunrealtype last = 0.0;
     CVodeGetLastStep(cvode_, &last);
+    accumulate_counters();  // CVodeReInit zeroes them
     const int flag = CVodeReInit(cvode_, t, y_);
     if (flag != CV_SUCCESS) fail("CVodeReInit", flag, t);
     if (last > 0) CVodeSetInitStep(cvode_, last);
@@ -150,7 +151,7 @@ void CvodeIntegrator::root_directions(int* directions) const {
   for (int i = 0; i < nroots_; ++i) directions[i] = root_info_[i];
 }
 
-IntegratorStats CvodeIntegrator::stats() const {
+IntegratorStats CvodeIntegrator::current_counters() const {
   IntegratorStats s;
   if (!cvode_) return s;
   CVodeGetNumSteps(cvode_, &s.steps);
@@ -158,6 +159,19 @@ IntegratorStats CvodeIntegrator::stats() const {
   CVodeGetNumRhsEvals(cvode_, &nfe);
   CVodeGetNumLinRhsEvals(cvode_, &nfe_ls);
   s.rhs_evaluations = nfe + nfe_ls;
+  return s;
+}
+
+void CvodeIntegrator::accumulate_counters() {
+  const IntegratorStats now = current_counters();
+  before_reset_.steps += now.steps;
+  before_reset_.rhs_evaluations += now.rhs_evaluations;
+}
+
+IntegratorStats CvodeIntegrator::stats() const {
+  IntegratorStats s = current_counters();
+  s.steps += before_reset_.steps;
+  s.rhs_evaluations += before_reset_.rhs_evaluations;
   s.resets = resets_;
   return s;
 }

@@ -28,6 +28,8 @@ class CvodeIntegrator final : public ContinuousIntegrator {
   void set_up_solver(double t0);
   static int rhs_callback(sunrealtype t, N_Vector y, N_Vector ydot, void* user);
   static int root_callback(sunrealtype t, N_Vector y, sunrealtype* g, void* user);
+  IntegratorStats current_counters() const;
+  void accumulate_counters();
   [[noreturn]] void fail(const char* call, int flag, double t) const;
 
   OdeSystem& system_;
@@ -48,6 +50,7 @@ class CvodeIntegrator final : public ContinuousIntegrator {
   double root_time_ = 0.0;
   std::vector<double> root_state_;
   long resets_ = 0;
+  IntegratorStats before_reset_;  // counters of the runs before the last CVodeReInit
 };
 
 }  // namespace aeroblocks

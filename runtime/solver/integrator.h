@@ -3,6 +3,7 @@
 // zero crossings of g(t, x). Set-up, right-hand side and output stay separate functions.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -17,14 +18,18 @@ class OdeSystem {
   // Both return 0 on success, nonzero when a block failed (the simulator keeps the reason).
   virtual int rhs(double t, const double* x, double* xdot) = 0;
   virtual int roots(double t, const double* x, double* g) = 0;
+  // A fingerprint of the current modes: the exact-LTI integrator caches one system matrix
+  // per mode vector.
+  virtual std::uint64_t modes_signature() const { return 0; }
 };
 
 struct IntegratorSettings {
-  std::string method = "cvode-bdf";  // cvode-bdf | cvode-adams | rk4
+  std::string method = "cvode-bdf";  // cvode-bdf | cvode-adams | rk4 | exact-lti
   double rtol = 1e-6;
   double atol = 1e-8;
   double max_step = 0.0;  // 0: none
   double fixed_step = 0.0;  // rk4
+  double tick = 1e-9;       // exact-lti: the diagram's time quantum
 };
 
 struct IntegratorStats {

@@ -5,7 +5,6 @@
 #include <stdexcept>
 
 #include "runtime/core/errors.h"
-#include "runtime/solver/cvode_integrator.h"
 
 namespace aeroblocks {
 
@@ -94,13 +93,6 @@ ContinuousIntegrator::Status Rk4Integrator::advance(double target, double hard_s
 
 void Rk4Integrator::root_directions(int* directions) const {
   std::copy(directions_.begin(), directions_.end(), directions);
-}
-
-std::unique_ptr<ContinuousIntegrator> make_integrator(OdeSystem& system, const IntegratorSettings& settings) {
-  if (settings.method == "cvode-bdf" || settings.method == "cvode-adams")
-    return std::make_unique<CvodeIntegrator>(system, settings);
-  if (settings.method == "rk4") return std::make_unique<Rk4Integrator>(system, settings);
-  throw std::invalid_argument("unknown integration method '" + settings.method + "'");
 }
 
 }  // namespace aeroblocks
