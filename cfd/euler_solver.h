@@ -60,7 +60,7 @@ struct SolverOptions {
   // Multigrid (FAS, first-order coarse levels, LU-SGS smoother): levels including the fine
   // grid (1: single grid), each coarsening halving ni and nj while they stay even and
   // ni >= 16, nj >= 4; cycles per pseudo-iteration level (1: V cycle, 2: W cycle).
-  int multigrid_levels = 4;
+  int multigrid_levels = 6;
   int multigrid_cycle = 1;
 };
 

@@ -29,7 +29,7 @@ struct CommonOptions {
   double gamma = 1.4;
   double mach = 0.0;
   int threads = 0;
-  int multigrid = 4;
+  int multigrid = 6;
 };
 
 void add_common(CLI::App* cmd, CommonOptions& o) {
@@ -40,7 +40,7 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
   cmd->add_option("--gamma", o.gamma, "ratio of specific heats")->capture_default_str();
   cmd->add_option("--mach", o.mach, "free-stream Mach number")->required();
   cmd->add_option("--threads", o.threads, "solver threads (0: all cores)")->capture_default_str();
-  cmd->add_option("--multigrid", o.multigrid, "multigrid levels (1: single grid)")->capture_default_str();
+  cmd->add_option("--multigrid", o.multigrid, "maximum multigrid levels (1: single grid)")->capture_default_str();
 }
 
 cfd::OGrid build_grid(const CommonOptions& o) {

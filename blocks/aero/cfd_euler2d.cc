@@ -57,7 +57,7 @@ BlockSchema CfdEuler2d::schema() {
           above(0.0),
       integer_param("steady_iterations", "maximum cycles of the initial steady solution") | with_default(2000) |
           at_least(1),
-      integer_param("multigrid_levels", "multigrid levels (1: single grid)") | with_default(4) | at_least(1),
+      integer_param("multigrid_levels", "maximum multigrid levels (1: single grid)") | with_default(6) | at_least(1),
       integer_param("threads", "solver threads (0: all cores)") | with_default(0) | at_least(0),
   };
   s.inputs = {
