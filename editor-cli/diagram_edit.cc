@@ -636,23 +636,23 @@ bool is_reserved_id(const std::string& id) { return id == "solver" || id == "tim
 
 // ---- the editor --------------------------------------------------------------------------
 
-DiagramEditor::DiagramEditor(Document doc, std::string file)
-    : doc_(std::move(doc)), file_(std::move(file)), problems_before_(validate_document(doc_, file_)) {}
+DiagramEditor::DiagramEditor(Document doc, std::string file) : doc_(std::move(doc)), file_(std::move(file)) {}
 
 void DiagramEditor::apply(const std::function<void(Document&)>& change) {
   Document copy = doc_;
   change(copy);
   const auto problems = validate_document(copy, file_);
+  if (!problems.empty() && !problems_before_) problems_before_ = validate_document(doc_, file_);
   std::vector<Problem> fresh;
   for (const auto& p : problems)
-    if (std::find(problems_before_.begin(), problems_before_.end(), p) == problems_before_.end()) fresh.push_back(p);
+    if (std::find(problems_before_->begin(), problems_before_->end(), p) == problems_before_->end()) fresh.push_back(p);
   if (!fresh.empty()) {
     std::string message = fresh.front().message;
     if (fresh.size() > 1) message += " (and " + std::to_string(fresh.size() - 1) + " more problems)";
     throw InputError(message);
   }
   doc_ = std::move(copy);
-  problems_before_ = problems;  // what is left of the old problems
+  remaining_ = problems;
 }
 
 Document& DiagramEditor::block_of(Document& doc, const std::string& id, const std::string& field) const {
@@ -956,7 +956,7 @@ void edit_file(const fs::path& path, bool dry_run, std::ostream& out, std::ostre
   if (dry_run) out << text;
   else write_atomically(path, text);
   for (const auto& s : said) notes << s << "\n";
-  for (const auto& p : editor.problems_before())
+  for (const auto& p : editor.remaining_problems())
     notes << "note: the diagram still has a problem: " << p.message << "\n";
 }
 

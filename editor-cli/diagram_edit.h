@@ -79,8 +79,9 @@ class DiagramEditor {
 
   const Document& document() const { return doc_; }
   const std::string& file() const { return file_; }
-  // Problems the document had when the editor was created (they do not block edits).
-  const std::vector<Problem>& problems_before() const { return problems_before_; }
+  // Problems the document still has after the last edit: ones it had before the edit, which
+  // do not block edits (so that a broken file can be repaired).
+  const std::vector<Problem>& remaining_problems() const { return remaining_; }
 
   void add_block(const std::string& type, const std::string& id, const std::vector<std::string>& params,
                  const std::optional<std::string>& sample_time);
@@ -101,7 +102,10 @@ class DiagramEditor {
 
   Document doc_;
   std::string file_;
-  std::vector<Problem> problems_before_;
+  // The problems of the document as first loaded: validated only when an edit finds
+  // problems, to tell old ones from new ones (most edits of a good file never need it).
+  std::optional<std::vector<Problem>> problems_before_;
+  std::vector<Problem> remaining_;
 };
 
 // The command-line flow: read FILE, run `edit` on an editor, validate, then write FILE
