@@ -1,0 +1,401 @@
+// linearize, flutter, design: the linear analyses of a diagram (analysis/, docs/analysis.md).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "analysis/design.h"
+#include "analysis/diagram_source.h"
+#include "analysis/flutter.h"
+#include "analysis/linearize.h"
+#include "editor-cli/commands.h"
+#include "editor-cli/progress.h"
+#include "runtime/core/errors.h"
+
+#ifdef AEROBLOCKS_HAVE_PLOT
+#include "plot/plot.h"
+#endif
+
+namespace aeroblocks::cli {
+
+namespace fs = std::filesystem;
+using namespace aeroblocks::analysis;
+
+namespace {
+
+struct CommonOptions {
+  std::string diagram;
+  std::vector<std::string> sets;
+  std::string about;
+  std::string discrete = "refuse";
+};
+
+void add_common(CLI::App* cmd, CommonOptions& o, const std::string& default_about) {
+  o.about = default_about;
+  cmd->add_option("diagram", o.diagram, "diagram file (.json)")->required();
+  cmd->add_option("--set", o.sets, "NAME=VALUE: a diagram parameter, BLOCK.PARAM, or a parameter NAME that one block sets (V -> aero.V)");
+  cmd->add_option("--about", o.about, "operating point: initial (the initial state after initialization) or equilibrium (dx/dt = 0 near it)")
+      ->check(CLI::IsMember({"initial", "equilibrium"}));
+  cmd->add_option("--discrete", o.discrete,
+                  "discrete blocks feeding the continuous part: refuse (default) or hold (outputs held at their initial values)")
+      ->check(CLI::IsMember({"refuse", "hold"}));
+}
+
+LinearizeOptions linearize_options(const CommonOptions& o) {
+  LinearizeOptions l;
+  l.about = o.about == "equilibrium" ? OperatingPoint::kEquilibrium : OperatingPoint::kInitial;
+  l.discrete = o.discrete == "hold" ? DiscretePolicy::kHold : DiscretePolicy::kRefuse;
+  return l;
+}
+
+std::vector<Override> resolved_sets(const DiagramSource& source, const std::vector<std::string>& sets) {
+  std::vector<Override> out;
+  for (const auto& s : sets) out.push_back(source.resolve_override(s));
+  return out;
+}
+
+std::string number(double v, int digits = 6) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*g", digits, v);
+  return b;
+}
+
+#ifdef AEROBLOCKS_HAVE_PLOT
+// V-g and V-omega panels; `curves` are (name, x, g, f) per mode.
+struct Curve {
+  std::string name;
+  std::vector<double> x, g, f;
+  std::string color;
+};
+
+void render_vg(const std::string& title, const std::string& x_label, const std::vector<Curve>& curves,
+               const std::vector<std::pair<std::string, double>>& markers, const fs::path& stem,
+               std::vector<std::string>& written) {
+  if (!plot::available()) {
+    std::cerr << "note: plotting is not available in this build (no Qt 6); tables only\n";
+    return;
+  }
+  plot::Figure fig;
+  fig.title = title;
+  fig.x_label = x_label;
+  plot::Panel g{"damping g = 2 sigma/|s| (g < 0 stable)", "g", {}, {}, {}};
+  plot::Panel f{"frequency", "f [Hz]", {}, {}, {}};
+  double gmin = 0.0, gmax = 0.0;
+  for (const auto& c : curves) {
+    g.series.push_back({c.name, c.x, c.g, c.color});
+    if (!c.f.empty()) f.series.push_back({c.name, c.x, c.f, c.color});
+    for (double v : c.g)
+      if (std::isfinite(v)) gmin = std::min(gmin, v), gmax = std::max(gmax, v);
+  }
+  if (!curves.empty()) g.series.push_back({"g = 0", {curves.front().x.front(), curves.front().x.back()}, {0.0, 0.0}, "#999999"});
+  for (const auto& [name, at] : markers) g.series.push_back({name, {at, at}, {gmin, gmax}, "#000000"});
+  fig.panels = {g, f};
+  for (const char* ext : {".png", ".svg"}) {
+    fs::path path = stem;
+    path += ext;
+    plot::render(fig, path);
+    written.push_back(path.string());
+  }
+}
+#endif
+
+// ---------------------------------------------------------------- linearize
+struct LinearizeCli {
+  CommonOptions common;
+  std::vector<std::string> inputs, outputs;
+  std::string out;
+};
+
+void run_linearize(const LinearizeCli& o) {
+  const auto source = DiagramSource::from_file(o.common.diagram);
+  LinearizeOptions l = linearize_options(o.common);
+  l.inputs = o.inputs;
+  l.outputs = o.outputs;
+  const LinearModel m = linearize(source.spec(resolved_sets(source, o.common.sets)), l);
+  const std::string text = m.to_json().dump(2) + "\n";
+  if (o.out.empty()) {
+    std::cout << text;
+    return;
+  }
+  const fs::path path(o.out);
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  std::ofstream f(path);
+  if (!f) throw RunError("cannot write " + o.out);
+  f << text;
+  std::cout << "wrote " << o.out << ": " << m.A.rows() << " states, " << m.B.cols() << " inputs, " << m.C.rows()
+            << " outputs, about the " << m.about << "\n";
+}
+
+// ---------------------------------------------------------------- flutter
+struct FlutterCli {
+  CommonOptions common;
+  std::string sweep = "V=20:160:0.25";
+  std::string out;
+  bool direct = false;
+  bool quiet = false;
+};
+
+void print_crossings(const FlutterResult& r, std::ostream& out) {
+  if (r.crossings.empty()) {
+    out << "no flutter or divergence for " << r.parameter << " in [" << r.tracks.p.front() << ", " << r.tracks.p.back()
+        << "]\n";
+    return;
+  }
+  for (const auto& c : r.crossings) {
+    out << (c.kind == Crossing::Kind::kFlutter ? "flutter" : "static divergence") << " at " << r.parameter << " = "
+        << number(c.value, 9) << " (+/- " << number(0.5 * c.bracket, 2) << "): " << c.mode_name;
+    if (c.kind == Crossing::Kind::kFlutter) out << ", " << number(frequency_hz(c.lambda), 4) << " Hz there";
+    out << "\n";
+  }
+}
+
+void run_flutter(const FlutterCli& o) {
+  auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.common.diagram));
+  const SweepSpec sweep = parse_sweep(o.sweep);
+  FlutterOptions f;
+  f.parameter = sweep.name;
+  f.values = sweep.values;
+  f.overrides = resolved_sets(*source, o.common.sets);
+  f.linearize = linearize_options(o.common);
+  f.detect_structure = !o.direct;
+  FlutterAnalysis analysis(source, f);
+  const FlutterResult r = analysis.run();
+  const fs::path dir = o.out.empty() ? fs::path("out") / (fs::path(o.common.diagram).stem().string() + "_flutter") : fs::path(o.out);
+  r.write_tables(dir);
+  std::vector<std::string> written = {(dir / "v_g.csv").string(), (dir / "v_omega.csv").string(),
+                                      (dir / "eigenvalues.csv").string(), (dir / "flutter.json").string()};
+#ifdef AEROBLOCKS_HAVE_PLOT
+  std::vector<Curve> curves;
+  for (int m : r.reported) {
+    if (!r.modes[m].oscillatory) continue;  // real modes (g = +/-2) are in the tables
+    Curve c{r.modes[m].name, r.tracks.p, {}, {}, ""};
+    for (std::size_t k = 0; k < r.tracks.p.size(); ++k) {
+      c.g.push_back(r.g(m, k));
+      c.f.push_back(frequency_hz(r.tracks.lambda[m][k]));
+    }
+    curves.push_back(std::move(c));
+  }
+  std::vector<std::pair<std::string, double>> markers;
+  for (const auto& c : r.crossings)
+    markers.emplace_back((c.kind == Crossing::Kind::kFlutter ? "flutter " : "divergence ") + r.parameter + " = " + number(c.value, 6), c.value);
+  render_vg(source->spec().name + ": V-g and V-omega", r.parameter_key, curves, markers, dir / "flutter", written);
+#endif
+  if (o.quiet) return;
+  std::cout << r.file << ": " << r.tracks.p.size() << " values of " << r.parameter << " (" << r.parameter_key << ") in "
+            << number(r.seconds, 3) << " s; " << r.structure << "\n";
+  std::cout << "damping " << r.damping_definition << "\n";
+  std::cout << "modes:\n";
+  for (int m : r.reported) std::cout << "  " << r.modes[m].column << ": " << r.modes[m].name << "\n";
+  print_crossings(r, std::cout);
+  for (const auto& w : written) std::cout << "wrote " << w << "\n";
+}
+
+
+// ---------------------------------------------------------------- design
+struct DesignCli {
+  CommonOptions common;
+  std::string target;
+  unsigned seed = 1;
+  int generations = 100;
+  int population = 64;
+  int islands = 2;
+  int threads = 0;
+  std::string controller;
+  std::string write_gains;
+  std::string out;
+  bool quiet = false;
+};
+
+std::string gains_text(const Eigen::VectorXd& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + number(v[i], 6);
+  return s + "]";
+}
+
+std::vector<double> as_vector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+nlohmann::ordered_json flutter_summary(const FlutterResult& r) {
+  const Crossing* f = r.first_flutter();
+  nlohmann::ordered_json j;
+  j["flutter_value"] = f ? nlohmann::ordered_json(f->value) : nlohmann::ordered_json(nullptr);
+  j["flutter_mode"] = f ? nlohmann::ordered_json(f->mode_name) : nlohmann::ordered_json(nullptr);
+  j["flutter_frequency_hz"] = f ? nlohmann::ordered_json(frequency_hz(f->lambda)) : nlohmann::ordered_json(nullptr);
+  j["crossings"] = r.to_json()["crossings"];
+  return j;
+}
+
+void run_design(const DesignCli& o) {
+  auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.common.diagram));
+  DesignSetup setup;
+  setup.target = read_target(o.target);
+  setup.controller = o.controller;
+  setup.overrides = resolved_sets(*source, o.common.sets);
+  setup.linearize = linearize_options(o.common);
+  const GainDesign design(source, setup);
+  const auto& target = design.target();
+  const int n = design.num_measurements();
+  if (!o.quiet)
+    std::cout << o.common.diagram << ": controller '" << design.controller() << "', " << design.num_gains() << " gains, "
+              << target.values.size() << " values of " << target.parameter << " (" << design.parameter_key() << "); "
+              << design.model().describe() << "\n";
+
+  GaOptions ga;
+  ga.seed = o.seed;
+  ga.generations = o.generations;
+  ga.population = o.population;
+  ga.islands = o.islands;
+  ga.threads = o.threads;
+  ProgressBar bar("design");
+  ga.progress = [&](int generation, double best) {
+    bar.update(static_cast<double>(generation) / o.generations,
+               "generation " + std::to_string(generation) + "/" + std::to_string(o.generations) + ", best J = " + number(best, 5));
+  };
+  const DesignResult best = optimize(design, ga);
+  bar.done();
+
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(design.num_gains());
+  DesignCurves open_curves, closed_curves;
+  const JTerms open_terms = design.evaluate(zero, &open_curves);
+  design.evaluate(best.gains, &closed_curves);
+  const FlutterResult open_flutter = design.flutter(zero), closed_flutter = design.flutter(best.gains);
+  const Eigen::VectorXd kp = best.gains.head(n), ki = best.gains.tail(n);
+
+  const fs::path dir = o.out.empty() ? fs::path("out") / (fs::path(o.common.diagram).stem().string() + "_design") : fs::path(o.out);
+  fs::create_directories(dir);
+  open_flutter.write_tables(dir / "open_loop");
+  closed_flutter.write_tables(dir / "closed_loop");
+  std::vector<std::string> written = {(dir / "design.json").string(), (dir / "design_vg.csv").string(),
+                                      (dir / "open_loop").string() + "/", (dir / "closed_loop").string() + "/"};
+  {
+    std::ofstream csv(dir / "design_vg.csv");
+    if (!csv) throw RunError("cannot write " + (dir / "design_vg.csv").string());
+    csv << target.parameter;
+    for (const auto& m : target.modes)
+      csv << "," << m.name << "_g_target," << m.name << "_g_open," << m.name << "_g_closed," << m.name << "_f_open_hz,"
+          << m.name << "_f_closed_hz";
+    csv << "\n";
+    for (std::size_t k = 0; k < target.values.size(); ++k) {
+      csv << number(target.values[k], 12);
+      for (std::size_t m = 0; m < target.modes.size(); ++m)
+        csv << "," << number(target.modes[m].g_at(target.values[k]), 12) << "," << number(open_curves.g[m][k], 12) << ","
+            << number(closed_curves.g[m][k], 12) << "," << number(open_curves.f_hz[m][k], 12) << ","
+            << number(closed_curves.f_hz[m][k], 12);
+      csv << "\n";
+    }
+  }
+  std::ostringstream command;
+  command << "aeroblocks design " << o.common.diagram << " --target " << o.target << " --seed " << o.seed
+          << " --generations " << o.generations << " --population " << o.population << " --islands " << o.islands;
+  for (const auto& s : o.common.sets) command << " --set " << s;
+  if (!o.controller.empty()) command << " --controller " << o.controller;
+  nlohmann::ordered_json j;
+  j["format"] = "aeroblocks-design/1";
+  j["command"] = command.str();
+  j["diagram"] = o.common.diagram;
+  j["target"] = o.target;
+  j["controller"] = design.controller();
+  j["kp"] = as_vector(kp);
+  j["ki"] = as_vector(ki);
+  j["J"] = {{"J", best.terms.J},
+            {"damping", best.terms.damping},
+            {"proportional", best.terms.proportional},
+            {"integral", best.terms.integral},
+            {"other_modes", best.terms.other_modes}};
+  j["J_open_loop"] = open_terms.J;
+  j["open_loop"] = flutter_summary(open_flutter);
+  j["closed_loop"] = flutter_summary(closed_flutter);
+  j["damping"] = open_flutter.damping_definition;
+  j["ga"] = {{"algorithm", "pagmo::sga (tournament, SBX crossover, Gaussian mutation, elitist), ring migration"},
+             {"seed", o.seed}, {"generations", o.generations}, {"population", o.population}, {"islands", o.islands},
+             {"evaluations", best.evaluations}, {"seconds", best.seconds}};
+  j["best_J_by_generation"] = best.best_by_generation;
+  j["structure"] = design.model().describe();
+  {
+    std::ofstream f(dir / "design.json");
+    if (!f) throw RunError("cannot write " + (dir / "design.json").string());
+    f << j.dump(2) << "\n";
+  }
+#ifdef AEROBLOCKS_HAVE_PLOT
+  {
+    std::vector<Curve> curves;
+    const auto& palette = plot::palette();
+    for (std::size_t m = 0; m < target.modes.size(); ++m) {
+      const std::string color = palette[(2 * m) % palette.size()], light = palette[(2 * m + 1) % palette.size()];
+      std::vector<double> gt;
+      for (double v : target.values) gt.push_back(target.modes[m].g_at(v));
+      const auto& name = target.modes[m].name;
+      curves.push_back({name + ": open loop", target.values, open_curves.g[m], open_curves.f_hz[m], light});
+      curves.push_back({name + ": closed loop", target.values, closed_curves.g[m], closed_curves.f_hz[m], color});
+      curves.push_back({name + ": target", target.values, gt, {}, "#999999"});
+    }
+    std::vector<std::pair<std::string, double>> markers;
+    if (const Crossing* c = open_flutter.first_flutter()) markers.emplace_back("open-loop flutter " + number(c->value, 6), c->value);
+    if (const Crossing* c = closed_flutter.first_flutter()) markers.emplace_back("closed-loop flutter " + number(c->value, 6), c->value);
+    render_vg(source->spec().name + ": designed PI, V-g and V-omega (open loop, closed loop, target)", design.parameter_key(),
+              curves, markers, dir / "design", written);
+  }
+#endif
+  if (!o.write_gains.empty()) {
+    write_gains(o.write_gains, design.controller(), kp, ki);
+    written.push_back(o.write_gains + " (" + design.controller() + ".kp, " + design.controller() + ".ki)");
+  }
+  if (o.quiet) return;
+  auto speed = [&](const FlutterResult& r) {
+    const Crossing* c = r.first_flutter();
+    return c ? number(c->value, 8) + " (" + c->mode_name + ")" : std::string("none up to ") + number(target.values.back(), 6);
+  };
+  std::cout << "best gains: D_P = kp = " << gains_text(kp) << ", D_I = ki = " << gains_text(ki) << "\n";
+  std::cout << "J = " << number(best.terms.J, 6) << " = damping " << number(best.terms.damping, 6) << " (other modes "
+            << number(best.terms.other_modes, 3) << ") + D_P " << number(best.terms.proportional, 6) << " + D_I "
+            << number(best.terms.integral, 6) << "   (J at zero gains: " << number(open_terms.J, 6) << ")\n";
+  std::cout << "flutter speed: open loop " << speed(open_flutter) << "\n";
+  std::cout << "               closed loop " << speed(closed_flutter) << "\n";
+  if (open_flutter.first_flutter() && closed_flutter.first_flutter())
+    std::cout << "               change " << number(100.0 * (closed_flutter.first_flutter()->value / open_flutter.first_flutter()->value - 1.0), 4) << " %\n";
+  std::cout << best.evaluations << " evaluations of J in " << number(best.seconds, 3) << " s\n";
+  for (const auto& w : written) std::cout << "wrote " << w << "\n";
+}
+
+}  // namespace
+
+void add_analysis_commands(CLI::App& app) {
+  {
+    auto o = std::make_shared<LinearizeCli>();
+    auto* cmd = app.add_subcommand("linearize", "linear state-space model (A, B, C, D) of a diagram, as JSON");
+    add_common(cmd, o->common, "initial");
+    cmd->add_option("--input", o->inputs, "BLOCK.PORT of a source block: an input of the model (repeatable)");
+    cmd->add_option("--output", o->outputs, "BLOCK.PORT: an output of the model (repeatable)");
+    cmd->add_option("--out", o->out, "JSON file (default: standard output)");
+    cmd->callback([o] { run_linearize(*o); });
+  }
+  {
+    auto o = std::make_shared<FlutterCli>();
+    auto* cmd = app.add_subcommand("flutter", "eigenvalues versus a parameter, tracked modes, V-g/V-omega, flutter speed");
+    add_common(cmd, o->common, "equilibrium");
+    cmd->add_option("--sweep", o->sweep, "NAME=FROM:TO:STEP (or NAME=v1,v2,...)")->capture_default_str();
+    cmd->add_option("--out", o->out, "output folder (default out/<diagram>_flutter)");
+    cmd->add_flag("--direct", o->direct, "re-linearize at every value (no polynomial model of A)");
+    cmd->add_flag("--quiet", o->quiet, "no summary on standard output");
+    cmd->callback([o] { run_flutter(*o); });
+  }
+  {
+    auto o = std::make_shared<DesignCli>();
+    auto* cmd = app.add_subcommand("design", "genetic-algorithm design of a control.pi block's gains against a target V-g diagram");
+    add_common(cmd, o->common, "equilibrium");
+    cmd->add_option("--target", o->target, "target V-g file (docs/analysis.md; example diagrams/targets/bact_target.json)")->required();
+    cmd->add_option("--seed", o->seed, "random seed (same seed, same result)")->capture_default_str();
+    cmd->add_option("--generations", o->generations, "generations")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--population", o->population, "population size, shared among the islands")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--islands", o->islands, "islands evolved in parallel (part of the result: not the thread count)")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--threads", o->threads, "threads (0: the available cores; does not change the result)")->capture_default_str();
+    cmd->add_option("--controller", o->controller, "id of the control.pi block (default: the only one)");
+    cmd->add_option("--write-gains", o->write_gains, "diagram file to write the best kp and ki into (key order kept)");
+    cmd->add_option("--out", o->out, "output folder (default out/<diagram>_design)");
+    cmd->add_flag("--quiet", o->quiet, "no summary on standard output");
+    cmd->callback([o] { run_design(*o); });
+  }
+}
+
+}  // namespace aeroblocks::cli

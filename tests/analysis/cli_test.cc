@@ -1,0 +1,96 @@
+// The linearize and flutter commands end to end: files written, numbers in them, exit codes
+// and messages for bad input.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <sys/wait.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Outcome run(const std::string& arguments) {
+  static int counter = 0;
+  const fs::path dir = fs::temp_directory_path() / ("aeroblocks_analysis_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path out = dir / ("out" + std::to_string(counter) + ".txt"), err = dir / ("err" + std::to_string(counter++) + ".txt");
+  const std::string command = std::string("CI=1 ") + AEROBLOCKS_BINARY + " " + arguments + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(command.c_str());
+  Outcome o;
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.out = slurp(out);
+  o.err = slurp(err);
+  return o;
+}
+
+const std::string kDiagrams = std::string(AEROBLOCKS_SOURCE_DIR) + "/diagrams/";
+
+TEST(AnalysisCli, FlutterWritesTablesPlotsAndTheFlutterSpeed) {
+  const fs::path dir = fs::temp_directory_path() / ("aeroblocks_flutter_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const auto o = run("flutter " + kDiagrams + "bact_open_loop.json --sweep V=20:160:0.25 --out " + dir.string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("flutter at V = 108.6"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("theta mode ("), std::string::npos) << o.out;
+  const auto j = nlohmann::json::parse(slurp(dir / "flutter.json"));
+  EXPECT_NEAR(j["flutter_value"].get<double>(), 108.66, 0.05);
+  EXPECT_EQ(j["parameter_key"], "aero.V");
+  // 561 rows plus the header in each table.
+  for (const char* name : {"v_g.csv", "v_omega.csv", "eigenvalues.csv"}) {
+    const std::string text = slurp(dir / name);
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 562) << name;
+    EXPECT_EQ(text.rfind("V,", 0), 0u) << name;
+  }
+  EXPECT_TRUE(fs::exists(dir / "flutter.png"));
+  EXPECT_TRUE(fs::exists(dir / "flutter.svg"));
+  EXPECT_GT(fs::file_size(dir / "flutter.png"), 1000u);
+}
+
+TEST(AnalysisCli, LinearizeWritesTheModel) {
+  const fs::path file = fs::temp_directory_path() / ("aeroblocks_lin_" + std::to_string(::getpid()) + ".json");
+  const auto o = run("linearize " + kDiagrams + "bact_open_loop.json --set V=100 --input flap.y --output wing.q --out " + file.string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto j = nlohmann::json::parse(slurp(file));
+  ASSERT_EQ(j["A"].size(), 4u);
+  ASSERT_EQ(j["B"][0].size(), 3u);
+  ASSERT_EQ(j["C"].size(), 2u);
+  EXPECT_EQ(j["states"][1]["name"], "wing.x[1]");
+  EXPECT_EQ(j["states"][1]["label"], "theta");
+  EXPECT_EQ(j["about"], "initial state");
+  // theta' row: dtheta/dt = theta' exactly.
+  EXPECT_NEAR(j["A"][1][3].get<double>(), 1.0, 1e-9);
+}
+
+TEST(AnalysisCli, BadInputExitsWithCodeTwoAndNamesTheProblem) {
+  auto o = run("linearize " + kDiagrams + "bact_digital_pi.json");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("'hold'"), std::string::npos) << o.err;
+  o = run("flutter " + kDiagrams + "bact_open_loop.json --sweep W=1:2:0.1");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("'W'"), std::string::npos) << o.err;
+  o = run("flutter " + kDiagrams + "bact_open_loop.json --sweep V=20:10:1");
+  EXPECT_EQ(o.code, 2);
+  o = run("linearize " + kDiagrams + "bact_open_loop.json --input wing.q");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("source block"), std::string::npos) << o.err;
+}
+
+}  // namespace
