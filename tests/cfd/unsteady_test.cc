@@ -3,9 +3,25 @@
 // the response to pitch against the steady lift slope.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 
 #include "cfd/euler_solver.h"
+
+// Counts heap allocations while enabled (the block's discrete_update must not allocate).
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace aeroblocks::cfd {
 namespace {
@@ -61,6 +77,27 @@ TEST(EulerUnsteady, NextStateIsSeparateUntilCommitted) {
   ref.solve_steady(so);
   ref.advance(0.5, m, step);
   EXPECT_EQ(ref.coefficients().cl, cl1);
+}
+
+TEST(EulerUnsteady, DualTimeStepsDoNotAllocate) {
+  SolverOptions opt;
+  opt.threads = 2;  // the pool's dispatch is in the loop too
+  EulerSolver s(grid(64, 16), {0.7, 1.0, 1.4}, opt);
+  Motion m;
+  StepOptions step;
+  step.max_subiterations = 3;
+  s.advance(0.5, m, step);  // warm up
+  g_allocations = 0;
+  g_counting = true;
+  for (int n = 0; n < 3; ++n) {
+    m.theta = 0.01 * n;
+    m.thetadot = 0.01;
+    m.delta = 0.02;
+    s.advance_into_next(0.5, m, step);
+    s.commit_next();
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 // Held at a new pitch angle, the unsteady solution settles to the steady solution at that
