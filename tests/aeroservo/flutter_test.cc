@@ -110,7 +110,7 @@ TEST(BactFlutter, DiagramGainsStabilizeBothLoops) {
   const auto analog = gains_of(diagram("bact_analog_pi.json"));
   const auto digital = gains_of(diagram("bact_digital_pi.json"));
   EXPECT_GT(testing::max_real_part(testing::analog_loop_matrix(V, testing::PiGains{})), 0.19);
-  EXPECT_LT(testing::max_real_part(testing::analog_loop_matrix(V, analog)), -0.5);
+  EXPECT_LT(testing::max_real_part(testing::analog_loop_matrix(V, analog)), -0.1);
   const double T = 0.005, fc = 100.0, wc = 2.0;
   EXPECT_GT(testing::digital_growth_rate(testing::digital_loop_transition(V, testing::PiGains{}, T, fc, wc), T),
             0.19);

@@ -57,8 +57,8 @@ TEST(Structure2Dof, ReadsBactJsonAndOverridesOneByOne) {
   const double w_t = bact("/structure/omega_theta/value");
   const double i_t = bact("/structure/I_theta/value");
   h.x() = {0.0, 0.1, 0.0, 0.0};
-  // Pitch only displaced, no coupling force in pitch row besides K: I theta'' + S h'' = -K theta.
-  // Energy 1/2 K_theta theta^2 reads I_theta and omega_theta from the file.
+  // The strain energy 1/2 I_theta omega_theta^2 theta^2 reads both from the file, and
+  // 1/2 m omega_h^2 h^2 uses the overridden m.
   EXPECT_NEAR(h.output("E")[0], 0.5 * i_t * w_t * w_t * 0.01, 1e-12);
   h.x() = {0.1, 0.0, 0.0, 0.0};
   EXPECT_NEAR(h.output("E")[0], 0.5 * 50.0 * std::pow(bact("/structure/omega_h/value"), 2) * 0.01, 1e-12);

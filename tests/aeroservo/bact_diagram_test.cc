@@ -1,0 +1,157 @@
+// The BACT diagrams run through the simulator: the open loop diverges at the growth rate of
+// the linear model's unstable eigenvalue; the analog and digital PI loops converge with the
+// energy; the flap hits its 12 deg stops in the first instants; the digital loop's timing
+// against the analog one, measured by cross-correlation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "runtime/sim/simulator.h"
+#include "tests/aeroservo/bact_model.h"
+
+namespace aeroblocks {
+namespace {
+
+const double kDeltaMax = 0.20944;
+const double kTheta0 = 0.0349066;
+
+struct Run {
+  SimulationResult result;
+  std::vector<double> t, h, theta, E, delta;
+};
+
+const Run& run(const std::string& name) {
+  static std::map<std::string, Run> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second;
+  Run r;
+  r.result = simulate_file(std::string(AEROBLOCKS_SOURCE_DIR) + "/diagrams/" + name);
+  if (!r.result.ok) throw std::runtime_error(name + ": " + r.result.error);
+  r.t = r.result.series("t");
+  r.h = r.result.series("h");
+  r.theta = r.result.series("theta");
+  r.E = r.result.series("E");
+  r.delta = r.result.series("delta");
+  return cache.emplace(name, std::move(r)).first->second;
+}
+
+// Lag (in samples of y behind x; negative: y ahead) that maximizes the normalized
+// cross-correlation over samples [i0, i1), and that correlation.
+std::pair<int, double> best_lag(const std::vector<double>& x, const std::vector<double>& y, std::size_t i0,
+                                std::size_t i1, int max_lag) {
+  std::pair<int, double> best{0, -2.0};
+  for (int lag = -max_lag; lag <= max_lag; ++lag) {
+    double s = 0, sx = 0, sy = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      const double yi = y[static_cast<std::size_t>(static_cast<long>(i) + lag)];
+      s += x[i] * yi;
+      sx += x[i] * x[i];
+      sy += yi * yi;
+    }
+    const double c = s / std::sqrt(sx * sy);
+    if (c > best.second) best = {lag, c};
+  }
+  return best;
+}
+
+double first_time_at_stop(const Run& r) {
+  for (std::size_t i = 0; i < r.t.size(); ++i)
+    if (std::abs(r.delta[i]) >= kDeltaMax * (1 - 1e-12)) return r.t[i];
+  return INFINITY;
+}
+
+TEST(BactDiagrams, OpenLoopDivergesAtTheUnstableEigenvalueRate) {
+  const Run& r = run("bact_open_loop.json");
+  EXPECT_DOUBLE_EQ(r.theta.front(), kTheta0);
+  // Peaks of theta after the plunge mode has died out (it decays at 1.55 1/s): log(peak)
+  // against time is a line whose slope is the growth rate (least squares).
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 1; i + 1 < r.t.size(); ++i) {
+    if (r.t[i] > 4.0 && r.theta[i] > r.theta[i - 1] && r.theta[i] >= r.theta[i + 1]) {
+      const double y = std::log(r.theta[i]);
+      n += 1;
+      sx += r.t[i];
+      sy += y;
+      sxx += r.t[i] * r.t[i];
+      sxy += r.t[i] * y;
+    }
+  }
+  ASSERT_GT(n, 20);
+  const double measured = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const double expected = testing::flutter_eigenvalue(1.05 * 108.66).real();
+  RecordProperty("growth_rate_measured", std::to_string(measured));
+  RecordProperty("growth_rate_linear", std::to_string(expected));
+  EXPECT_NEAR(measured, expected, 0.02 * expected);
+  EXPECT_GT(r.E.back(), 100 * r.E.front());  // the energy diverges
+  for (double d : r.delta) EXPECT_EQ(d, 0.0);
+}
+
+void expect_converges(const Run& r, double final_energy_fraction) {
+  const double e0 = r.E.front();
+  EXPECT_NEAR(e0, 0.5 * testing::bact_matrices(100).K(1, 1) * kTheta0 * kTheta0, 1e-9);
+  EXPECT_LT(r.E.back(), final_energy_fraction * e0);
+  // The energy comes down: its maximum over each later second stays below the earlier ones.
+  double previous = INFINITY;
+  for (int second = 2; second < 10; second += 2) {
+    double peak = 0;
+    for (std::size_t i = 0; i < r.t.size(); ++i)
+      if (r.t[i] >= second && r.t[i] < second + 2) peak = std::max(peak, r.E[i]);
+    EXPECT_LT(peak, previous) << "energy over [" << second << ", " << second + 2 << ") s";
+    previous = peak;
+  }
+  // The flap rests on its stops early, and never beyond them.
+  double worst = 0;
+  for (double d : r.delta) worst = std::max(worst, std::abs(d));
+  EXPECT_NEAR(worst, kDeltaMax, 1e-12);
+}
+
+TEST(BactDiagrams, AnalogLoopConvergesWithTheFlapSaturatingFirst) {
+  const Run& r = run("bact_analog_pi.json");
+  expect_converges(r, 1e-5);
+  const double t_sat = first_time_at_stop(r);
+  RecordProperty("analog_first_saturation_s", std::to_string(t_sat));
+  EXPECT_LT(t_sat, 0.05);
+  EXPECT_GT(r.result.stats.events, 2);  // stops located by zero crossing
+}
+
+TEST(BactDiagrams, DigitalLoopConvergesWithTheFlapSaturatingFirst) {
+  const Run& r = run("bact_digital_pi.json");
+  expect_converges(r, 1e-3);
+  const double t_sat = first_time_at_stop(r);
+  RecordProperty("digital_first_saturation_s", std::to_string(t_sat));
+  EXPECT_LT(t_sat, 0.1);
+  EXPECT_EQ(r.result.stats.sample_hits, 2001);  // 200 Hz over 10 s, both ends
+}
+
+// The digital loop against the analog one. theta of the two runs: the best lag over the
+// first 2 s. Inside the digital run, the reconstructed theta against the true theta: the
+// chain's net delay, predicted by its phase budget at the oscillation frequency w:
+// ZOH T/2 + Butterworth group delay sqrt(2)/wc_aa - washout lead 2 atan(wc/w)/w.
+TEST(BactDiagrams, DigitalLoopTimingAgainstTheAnalogLoop) {
+  const Run& a = run("bact_analog_pi.json");
+  const Run& d = run("bact_digital_pi.json");
+  ASSERT_EQ(a.t.size(), d.t.size());
+  const double dt = a.t[1] - a.t[0];
+  const auto [lag, corr] = best_lag(a.theta, d.theta, 0, static_cast<std::size_t>(2.0 / dt), 100);
+  RecordProperty("theta_lag_digital_vs_analog_ms", std::to_string(lag * dt * 1e3));
+  EXPECT_GT(corr, 0.95);
+  EXPECT_LE(std::abs(lag * dt), 0.015);
+
+  const auto theta_est = d.result.series("theta_est");
+  const std::size_t i0 = static_cast<std::size_t>(0.5 / dt), i1 = static_cast<std::size_t>(3.0 / dt);
+  const auto [chain_lag, chain_corr] = best_lag(d.theta, theta_est, i0, i1, 50);
+  // Oscillation frequency from the zero crossings of theta in the same window.
+  std::vector<double> crossings;
+  for (std::size_t i = i0 + 1; i < i1; ++i)
+    if (d.theta[i - 1] > 0 && d.theta[i] <= 0) crossings.push_back(d.t[i]);
+  ASSERT_GE(crossings.size(), 4u);
+  const double w = 2 * M_PI * (crossings.size() - 1) / (crossings.back() - crossings.front());
+  const double predicted = 0.005 / 2 + std::sqrt(2.0) / (2 * M_PI * 100.0) - 2 * std::atan(2.0 / w) / w;
+  RecordProperty("estimate_lag_ms", std::to_string(chain_lag * dt * 1e3));
+  RecordProperty("estimate_lag_predicted_ms", std::to_string(predicted * 1e3));
+  EXPECT_GT(chain_corr, 0.95);
+  EXPECT_NEAR(chain_lag * dt, predicted, 0.0015);
+}
+
+}  // namespace
+}  // namespace aeroblocks
