@@ -22,6 +22,10 @@ class Structure2Dof final : public Block {
   void derivatives(const BlockContext& ctx, std::span<double> xdot) const override;
   // Affine in (x, u) only without the added-mass port: (M - Ma)^-1 is not affine in Ma.
   bool is_linear_time_invariant() const override { return !has_added_mass_port_; }
+  // With a constant added-mass matrix (the quasi-steady block's Ma) it is LTI again.
+  std::vector<int> lti_when_constant() const override {
+    return has_added_mass_port_ ? std::vector<int>{1} : std::vector<int>{};
+  }
 
   const Eigen::Matrix2d& mass() const { return mass_; }
   const Eigen::Matrix2d& damping() const { return damping_; }

@@ -114,6 +114,9 @@ class Block {
   // coefficients and do not depend on t. Lets the exact piecewise-LTI stepper and the
   // linearizer treat the block without finite-difference doubts.
   virtual bool is_linear_time_invariant() const { return false; }
+  // Inputs that, when their signals are constant in time, make a block that is not LTI in
+  // general LTI (a matrix input multiplying the state). The simulator checks the drivers.
+  virtual std::vector<int> lti_when_constant() const { return {}; }
 
   // A sink that asks the simulator to record its input 0 under this name at every
   // recorded instant (sink.recorder). Empty: not a recording sink.

@@ -33,6 +33,33 @@ std::string format_time(double t) {
 }
 }  // namespace
 
+namespace {
+
+// A signal is constant in time when its block is constant-rate, or is a stateless LTI block
+// and the port reads no input directly (then it depends on nothing).
+bool constant_signal(const CompiledDiagram& d, int signal) {
+  for (const auto& cb : d.blocks) {
+    for (std::size_t o = 0; o < cb.output_signal.size(); ++o) {
+      if (cb.output_signal[o] != signal) continue;
+      if (cb.kind == RateKind::kConstant) return true;
+      return cb.nx == 0 && cb.nxd == 0 && cb.block->is_linear_time_invariant() &&
+             cb.block->outputs_decl()[o].feedthrough.empty();
+    }
+  }
+  return false;
+}
+
+bool is_lti_in_diagram(const CompiledDiagram& d, const CompiledBlock& cb) {
+  if (cb.block->is_linear_time_invariant()) return true;
+  const auto needed = cb.block->lti_when_constant();
+  if (needed.empty()) return false;
+  for (int port : needed)
+    if (cb.input_signal[port] >= 0 && !constant_signal(d, cb.input_signal[port])) return false;
+  return true;
+}
+
+}  // namespace
+
 Simulator::Simulator(CompiledDiagram& diagram, SimulationOptions options)
     : diagram_(diagram), options_(std::move(options)), context_(diagram) {
   has_continuous_ = diagram.nx > 0 || diagram.nzc > 0;
@@ -49,7 +76,7 @@ Simulator::Simulator(CompiledDiagram& diagram, SimulationOptions options)
   // (with modes frozen); "auto" takes it when it applies, CVODE BDF otherwise.
   std::string not_lti;
   for (const auto& cb : diagram.blocks) {
-    if (cb.kind == RateKind::kContinuous && !cb.block->is_linear_time_invariant())
+    if (cb.kind == RateKind::kContinuous && !is_lti_in_diagram(diagram, cb))
       not_lti += (not_lti.empty() ? "" : ", ") + cb.id + " (" + cb.block->type() + ")";
   }
   if (method == "auto") method = not_lti.empty() ? "exact-lti" : "cvode-bdf";
