@@ -1,0 +1,19 @@
+# `aeroblocks compare`: its metrics (editor-cli/run_metrics.cc, linked directly) on synthetic
+# records, and the command end to end through the built binary.
+aeroblocks_add_test(compare_metrics_tests run_metrics_test.cc ${CMAKE_SOURCE_DIR}/editor-cli/run_metrics.cc)
+
+set(compare_cli_libs)
+if(TARGET aeroblocks_plot)
+  list(APPEND compare_cli_libs aeroblocks_plot)
+  if(Qt6_FOUND)
+    # The test decodes the PNG it rendered with QImage.
+    list(APPEND compare_cli_libs Qt6::Gui)
+  endif()
+endif()
+aeroblocks_add_test(compare_cli_tests compare_cli_test.cc ${CMAKE_SOURCE_DIR}/editor-cli/run_metrics.cc
+  LIBS ${compare_cli_libs})
+target_compile_definitions(compare_cli_tests PRIVATE
+  AEROBLOCKS_BINARY="$<TARGET_FILE:aeroblocks>"
+  AEROBLOCKS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  COMPARE_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_dependencies(compare_cli_tests aeroblocks)
