@@ -15,16 +15,16 @@ namespace {
 const double kDeltaMax = 0.20944;
 const double kTheta0 = 0.0349066;
 
-struct Run {
+struct DiagramRun {
   SimulationResult result;
   std::vector<double> t, h, theta, E, delta;
 };
 
-const Run& run(const std::string& name) {
-  static std::map<std::string, Run> cache;
+const DiagramRun& run(const std::string& name) {
+  static std::map<std::string, DiagramRun> cache;
   auto it = cache.find(name);
   if (it != cache.end()) return it->second;
-  Run r;
+  DiagramRun r;
   r.result = simulate_file(std::string(AEROBLOCKS_SOURCE_DIR) + "/diagrams/" + name);
   if (!r.result.ok) throw std::runtime_error(name + ": " + r.result.error);
   r.t = r.result.series("t");
@@ -54,14 +54,14 @@ std::pair<int, double> best_lag(const std::vector<double>& x, const std::vector<
   return best;
 }
 
-double first_time_at_stop(const Run& r) {
+double first_time_at_stop(const DiagramRun& r) {
   for (std::size_t i = 0; i < r.t.size(); ++i)
     if (std::abs(r.delta[i]) >= kDeltaMax * (1 - 1e-12)) return r.t[i];
   return INFINITY;
 }
 
 TEST(BactDiagrams, OpenLoopDivergesAtTheUnstableEigenvalueRate) {
-  const Run& r = run("bact_open_loop.json");
+  const DiagramRun& r = run("bact_open_loop.json");
   EXPECT_DOUBLE_EQ(r.theta.front(), kTheta0);
   // Peaks of theta after the plunge mode has died out (it decays at 1.55 1/s): log(peak)
   // against time is a line whose slope is the growth rate (least squares).
@@ -86,7 +86,7 @@ TEST(BactDiagrams, OpenLoopDivergesAtTheUnstableEigenvalueRate) {
   for (double d : r.delta) EXPECT_EQ(d, 0.0);
 }
 
-void expect_converges(const Run& r, double final_energy_fraction) {
+void expect_converges(const DiagramRun& r, double final_energy_fraction) {
   const double e0 = r.E.front();
   EXPECT_NEAR(e0, 0.5 * testing::bact_matrices(100).K(1, 1) * kTheta0 * kTheta0, 1e-9);
   EXPECT_LT(r.E.back(), final_energy_fraction * e0);
@@ -106,7 +106,7 @@ void expect_converges(const Run& r, double final_energy_fraction) {
 }
 
 TEST(BactDiagrams, AnalogLoopConvergesWithTheFlapSaturatingFirst) {
-  const Run& r = run("bact_analog_pi.json");
+  const DiagramRun& r = run("bact_analog_pi.json");
   expect_converges(r, 1e-5);
   const double t_sat = first_time_at_stop(r);
   RecordProperty("analog_first_saturation_s", std::to_string(t_sat));
@@ -115,7 +115,7 @@ TEST(BactDiagrams, AnalogLoopConvergesWithTheFlapSaturatingFirst) {
 }
 
 TEST(BactDiagrams, DigitalLoopConvergesWithTheFlapSaturatingFirst) {
-  const Run& r = run("bact_digital_pi.json");
+  const DiagramRun& r = run("bact_digital_pi.json");
   expect_converges(r, 1e-3);
   const double t_sat = first_time_at_stop(r);
   RecordProperty("digital_first_saturation_s", std::to_string(t_sat));
@@ -128,8 +128,8 @@ TEST(BactDiagrams, DigitalLoopConvergesWithTheFlapSaturatingFirst) {
 // chain's net delay, predicted by its phase budget at the oscillation frequency w:
 // ZOH T/2 + Butterworth group delay sqrt(2)/wc_aa - washout lead 2 atan(wc/w)/w.
 TEST(BactDiagrams, DigitalLoopTimingAgainstTheAnalogLoop) {
-  const Run& a = run("bact_analog_pi.json");
-  const Run& d = run("bact_digital_pi.json");
+  const DiagramRun& a = run("bact_analog_pi.json");
+  const DiagramRun& d = run("bact_digital_pi.json");
   ASSERT_EQ(a.t.size(), d.t.size());
   const double dt = a.t[1] - a.t[0];
   const auto [lag, corr] = best_lag(a.theta, d.theta, 0, static_cast<std::size_t>(2.0 / dt), 100);
