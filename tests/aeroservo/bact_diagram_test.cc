@@ -43,7 +43,9 @@ std::pair<int, double> best_lag(const std::vector<double>& x, const std::vector<
   for (int lag = -max_lag; lag <= max_lag; ++lag) {
     double s = 0, sx = 0, sy = 0;
     for (std::size_t i = i0; i < i1; ++i) {
-      const double yi = y[static_cast<std::size_t>(static_cast<long>(i) + lag)];
+      const long j = static_cast<long>(i) + lag;
+      if (j < 0 || j >= static_cast<long>(y.size())) continue;  // overlap only
+      const double yi = y[static_cast<std::size_t>(j)];
       s += x[i] * yi;
       sx += x[i] * x[i];
       sy += yi * yi;
