@@ -29,13 +29,19 @@ Ticks nice_ticks(double lo, double hi, int target) {
   if (fraction <= 1.5) nice = 1.0;
   else if (fraction <= 3.0) nice = 2.0;
   else if (fraction <= 7.0) nice = 5.0;
-  ticks.step = nice * magnitude;
+  return ticks_at(lo, hi, nice * magnitude);
+}
+
+Ticks ticks_at(double lo, double hi, double step) {
+  Ticks ticks;
+  ticks.step = step;
+  if (!(step > 0) || !std::isfinite(lo) || !std::isfinite(hi)) return ticks;
   // Integer multiples, so 0.30000000000000004 never appears: k * step with k an integer.
-  const double first = std::ceil(lo / ticks.step - 1e-9);
-  const double last = std::floor(hi / ticks.step + 1e-9);
+  const double first = std::ceil(lo / step - 1e-9);
+  const double last = std::floor(hi / step + 1e-9);
   for (double k = first; k <= last; k += 1.0) {
-    const double v = k * ticks.step;
-    ticks.values.push_back(std::abs(v) < ticks.step * 1e-9 ? 0.0 : v);
+    const double v = k * step;
+    ticks.values.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
   }
   return ticks;
 }

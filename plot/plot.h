@@ -51,6 +51,8 @@ struct Ticks {
 };
 // About `target` ticks covering [lo, hi].
 Ticks nice_ticks(double lo, double hi, int target = 6);
+// Every multiple of `step` within [lo, hi].
+Ticks ticks_at(double lo, double hi, double step);
 // Axis limits for data in [lo, hi]: widened to whole multiples of the tick step, and a
 // non-empty interval for constant data.
 std::pair<double, double> nice_limits(double lo, double hi, int target = 6);

@@ -217,10 +217,16 @@ void paint(QPainter& painter, const Figure& figure, bool raster) {
     double y0, y1;
     if (yr.empty()) std::tie(y0, y1) = std::pair(0.0, 1.0);
     else std::tie(y0, y1) = nice_limits(yr.lo, yr.hi, 5);
-    if (panel.y_min) y0 = *panel.y_min;
-    if (panel.y_max) y1 = *panel.y_max;
-    if (!(y1 > y0)) std::tie(y0, y1) = nice_limits(y0, y1, 5);
-    PanelAxes a{y0, y1, nice_ticks(y0, y1, 5)};
+    // Ticks at the step the limits were widened to, so both ends carry a label.
+    double step = nice_ticks(y0, y1, 5).step;
+    if (!yr.empty() && yr.hi > yr.lo) step = nice_ticks(yr.lo, yr.hi, 5).step;
+    if (panel.y_min || panel.y_max) {
+      if (panel.y_min) y0 = *panel.y_min;
+      if (panel.y_max) y1 = *panel.y_max;
+      if (!(y1 > y0)) std::tie(y0, y1) = nice_limits(y0, y1, 5);
+      step = nice_ticks(y0, y1, 5).step;
+    }
+    PanelAxes a{y0, y1, ticks_at(y0, y1, step)};
     for (double v : a.ticks.values)
       widest_tick = std::max(widest_tick, tick_m.horizontalAdvance(QString::fromStdString(format_tick(v, a.ticks.step))));
     panel_axes.push_back(a);

@@ -84,6 +84,15 @@ TEST(PlotTicks, LimitsWidenToWholeStepsAndConstantDataGetsARange) {
   auto [clo, chi] = nice_limits(5.0, 5.0, 5);
   EXPECT_LT(clo, 5.0);
   EXPECT_GT(chi, 5.0);
+  // Ticks at the step the limits were widened with label both ends.
+  auto [tlo, thi] = nice_limits(-0.0712, 0.0748, 5);  // raw step 0.029 -> 0.02
+  EXPECT_NEAR(tlo, -0.08, 1e-15);
+  EXPECT_NEAR(thi, 0.08, 1e-15);
+  const Ticks t = ticks_at(tlo, thi, 0.02);
+  ASSERT_EQ(t.values.size(), 9u);
+  EXPECT_NEAR(t.values.front(), -0.08, 1e-15);
+  EXPECT_NEAR(t.values.back(), 0.08, 1e-15);
+  EXPECT_EQ(t.values[4], 0.0);
   auto [zlo, zhi] = nice_limits(0.0, 0.0, 5);
   EXPECT_LT(zlo, 0.0);
   EXPECT_GT(zhi, 0.0);
