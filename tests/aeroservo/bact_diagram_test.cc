@@ -155,5 +155,30 @@ TEST(BactDiagrams, DigitalLoopTimingAgainstTheAnalogLoop) {
   EXPECT_NEAR(chain_lag * dt, predicted, 0.0015);
 }
 
+// Sensor noise in the digital loop: the held noise switches at located events, the run is
+// reproducible bit for bit, and the loop still converges.
+TEST(BactDiagrams, NoisyAccelerometersAreReproducible) {
+  const std::string path = std::string(AEROBLOCKS_SOURCE_DIR) + "/diagrams/bact_digital_pi.json";
+  const std::vector<Override> overrides = {
+      parse_override("time.stop=3"), parse_override("accel_le.noise_std=0.05"),
+      parse_override("accel_te.noise_std=0.05"), parse_override("accel_te.noise_seed=2")};
+  const auto first = simulate_file(path, overrides);
+  const auto second = simulate_file(path, overrides);
+  ASSERT_TRUE(first.ok) << first.error;
+  ASSERT_TRUE(second.ok) << second.error;
+  EXPECT_EQ(first.data, second.data);
+  // One noise switch per millisecond (both sensors switch together): about 3000 events.
+  EXPECT_GE(first.stats.events, 2999);
+  const auto E = first.series("E");
+  const auto& clean = run("bact_digital_pi.json");
+  EXPECT_LT(E.back(), 0.05 * E.front());
+  // The noise is small against the motion: theta stays close to the noise-free run.
+  const auto theta = first.series("theta");
+  double worst = 0;
+  for (std::size_t i = 0; i < theta.size(); ++i) worst = std::max(worst, std::abs(theta[i] - clean.theta[i]));
+  EXPECT_LT(worst, 0.1 * kTheta0);
+  EXPECT_GT(worst, 0.0);
+}
+
 }  // namespace
 }  // namespace aeroblocks
