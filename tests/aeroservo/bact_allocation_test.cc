@@ -1,0 +1,53 @@
+// The BACT diagrams' simulation loops allocate nothing after initialization: every
+// aeroservo block's outputs, derivatives, updates and zero crossings run allocation-free
+// (a global operator new that counts calls around advance_to()).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "runtime/sim/simulator.h"
+
+namespace {
+std::atomic<long> allocations{0};
+std::atomic<bool> counting{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace aeroblocks {
+namespace {
+
+void expect_no_allocation(const std::string& name, const std::vector<Override>& overrides = {}) {
+  auto d = compile_diagram(load_diagram(std::string(AEROBLOCKS_SOURCE_DIR) + "/diagrams/" + name, overrides));
+  Simulator sim(*d);
+  sim.initialize();
+  sim.advance_to(d->to_ticks(0.5, "", ""));  // every lazy path once (saturation, events)
+  allocations = 0;
+  counting = true;
+  sim.advance_to(d->stop_tick);
+  counting = false;
+  EXPECT_EQ(allocations.load(), 0) << name;
+  sim.finish();
+}
+
+TEST(BactAllocation, OpenLoop) { expect_no_allocation("bact_open_loop.json"); }
+TEST(BactAllocation, AnalogPi) { expect_no_allocation("bact_analog_pi.json"); }
+TEST(BactAllocation, DigitalPiWithNoisySensors) {
+  expect_no_allocation("bact_digital_pi.json",
+                       {parse_override("time.stop=2"), parse_override("accel_le.noise_std=0.05"),
+                        parse_override("accel_te.noise_std=0.05")});
+}
+
+}  // namespace
+}  // namespace aeroblocks
