@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "runtime/core/errors.h"
+#include "runtime/core/params.h"
 #include "runtime/graph/diagram_spec.h"
 
 #ifdef AEROBLOCKS_HAVE_PAGMO
