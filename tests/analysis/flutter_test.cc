@@ -96,9 +96,12 @@ TEST(Flutter, TimeSimulationGrowthRateChangesSignAtTheSameSpeed) {
   const double rate_below = simulated_growth_rate(below), rate_above = simulated_growth_rate(above);
   EXPECT_LT(rate_below, 0.0);
   EXPECT_GT(rate_above, 0.0);
-  // The sign change, by linear interpolation of the simulated rates, lands on V_F.
-  const double v_sim = below + (above - below) * (-rate_below) / (rate_above - rate_below);
-  EXPECT_NEAR(v_sim, f->value, 0.05);
+  // The sign change, by linear interpolation of simulated rates closer in (sigma(V) is
+  // curved: over +/- 2 m/s the straight line would be off by 0.13 m/s), lands on V_F.
+  const double near_below = f->value - 0.5, near_above = f->value + 0.5;
+  const double r1 = simulated_growth_rate(near_below), r2 = simulated_growth_rate(near_above);
+  const double v_sim = near_below + (near_above - near_below) * (-r1) / (r2 - r1);
+  EXPECT_NEAR(v_sim, f->value, 0.02);
   // And the rates are the pitch eigenvalue's real part there.
   analysis::FlutterOptions o;
   o.parameter = "V";
@@ -110,8 +113,9 @@ TEST(Flutter, TimeSimulationGrowthRateChangesSignAtTheSameSpeed) {
     return -1;
   }();
   ASSERT_GE(m, 0);
-  EXPECT_NEAR(rate_below, at.tracks.lambda[m][0].real(), 2e-3);
-  EXPECT_NEAR(rate_above, at.tracks.lambda[m][2].real(), 2e-3);
+  EXPECT_NEAR(rate_below, at.tracks.lambda[m][0].real(), 1e-4);
+  EXPECT_NEAR(rate_above, at.tracks.lambda[m][2].real(), 1e-4);
+
 }
 
 }  // namespace
