@@ -47,6 +47,7 @@ struct CompareOptions {
   SignalNames names;
   double flap_limit_deg = 12.0;
   double max_lag = 0.0;
+  double plot_stop = 0.0;  // 0: the whole record
   std::string title;
   bool quiet = false;
 };
@@ -313,8 +314,9 @@ plot::Figure comparison_figure(const std::vector<std::unique_ptr<Run>>& runs, co
     if (spec.column == o.names.flap && o.flap_limit_deg > 0) {
       // The actuator's stops, one grey series broken between +limit and -limit.
       plot::Series stops;
-      stops.name = "\u00b1" + fixed(o.flap_limit_deg, o.flap_limit_deg == std::round(o.flap_limit_deg) ? 0 : 2) +
-                   " deg limit";
+      char limit_text[64];
+      std::snprintf(limit_text, sizeof limit_text, "\u00b1%g deg limit", o.flap_limit_deg);
+      stops.name = limit_text;
       stops.color = "#9a9a9a";
       const double l = o.flap_limit_deg;
       stops.x = {t_lo, t_hi, t_hi, t_lo, t_hi};
@@ -323,6 +325,7 @@ plot::Figure comparison_figure(const std::vector<std::unique_ptr<Run>>& runs, co
     }
     figure.panels.push_back(std::move(panel));
   }
+  if (o.plot_stop > 0) t_hi = std::min(t_hi, o.plot_stop);
   if (t_hi > t_lo) {
     figure.x_min = t_lo;
     figure.x_max = t_hi;
@@ -457,6 +460,7 @@ void add_compare_commands(CLI::App& app) {
   cmd->add_option("--flap-limit", o->flap_limit_deg, "actuator position limit in degrees (default 12)");
   cmd->add_option("--max-lag", o->max_lag, "largest delay searched, in seconds (default half the common span)");
   cmd->add_option("--title", o->title, "plot title (default: the run names)");
+  cmd->add_option("--plot-stop", o->plot_stop, "end of the plotted time axis in seconds (default: the whole record)");
   cmd->add_flag("--quiet", o->quiet, "print nothing but errors and notes");
   cmd->callback([o] { compare(*o); });
 }

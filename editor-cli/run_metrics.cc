@@ -105,7 +105,7 @@ std::optional<double> first_time_at_limit(const std::vector<double>& t, const st
 std::optional<Delay> cross_correlation_delay(const std::vector<double>& t_ref, const std::vector<double>& y_ref,
                                              const std::vector<double>& t, const std::vector<double>& y,
                                              double max_lag) {
-  if (t_ref.size() < 3 || t.size() < 3 || t_ref.size() != y_ref.size() || t.size() != y.size()) return std::nullopt;
+  if (t_ref.size() < 4 || t.size() < 4 || t_ref.size() != y_ref.size() || t.size() != y.size()) return std::nullopt;
 
   Delay delay;
   std::vector<double> a, b;
@@ -120,7 +120,7 @@ std::optional<Delay> cross_correlation_delay(const std::vector<double>& t_ref, c
     if (!(hi > lo) || !(step > 0)) return std::nullopt;
     step = std::max(step, (hi - lo) / static_cast<double>(kMaxGridPoints - 1));
     const auto n = static_cast<std::size_t>(std::floor((hi - lo) / step * (1 + 1e-12))) + 1;
-    if (n < 3) return std::nullopt;
+    if (n < 4) return std::nullopt;
     std::vector<double> s(n);
     for (std::size_t i = 0; i < n; ++i) s[i] = lo + static_cast<double>(i) * step;
     a = resample(t_ref, y_ref, s);
@@ -130,14 +130,18 @@ std::optional<Delay> cross_correlation_delay(const std::vector<double>& t_ref, c
   }
 
   const std::size_t n = a.size();
-  double energy_a = 0, energy_b = 0;
+  // Energies over the samples that overlap at lag k: a[i] and b[i + k] both recorded.
+  std::vector<double> prefix_a(n + 1, 0.0), prefix_b(n + 1, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
-    energy_a += a[i] * a[i];
-    energy_b += b[i] * b[i];
+    prefix_a[i + 1] = prefix_a[i] + a[i] * a[i];
+    prefix_b[i + 1] = prefix_b[i] + b[i] * b[i];
   }
-  if (!(energy_a > 0) || !(energy_b > 0)) return std::nullopt;
+  if (!(prefix_a[n] > 0) || !(prefix_b[n] > 0)) return std::nullopt;
+  const long N = static_cast<long>(n);
+  auto energy_a = [&](long k) { return k >= 0 ? prefix_a[N - k] : prefix_a[N] - prefix_a[-k]; };
+  auto energy_b = [&](long k) { return k >= 0 ? prefix_b[N] - prefix_b[k] : prefix_b[N + k]; };
 
-  // c[k] = sum_i a[i] b[i + k] for |k| < n, through one zero-padded FFT pair (no wrap-around).
+  // c[k] = sum over the overlap of a[i] b[i + k], |k| < n, through one zero-padded FFT pair.
   std::size_t nfft = 1;
   while (nfft < 2 * n) nfft *= 2;
   a.resize(nfft, 0.0);
@@ -150,24 +154,37 @@ std::optional<Delay> cross_correlation_delay(const std::vector<double>& t_ref, c
   std::vector<double> circular;
   fft.inv(circular, fa);
   auto c = [&](long k) { return circular[static_cast<std::size_t>(k >= 0 ? k : static_cast<long>(nfft) + k)]; };
+  // The normalized correlation over the overlap: exactly 1 at the lag of a delayed copy,
+  // whatever the signals do at the ends of the record.
+  auto rho = [&](long k) {
+    const double e = energy_a(k) * energy_b(k);
+    return e > 0 ? c(k) / std::sqrt(e) : 0.0;
+  };
 
-  const long last = static_cast<long>(n) - 1;
+  const long last = N - 1;
   const double span = delay.grid_step * static_cast<double>(last);
   const double lag_limit = max_lag > 0 ? max_lag : 0.5 * span;
-  const long k_max = std::min(last, static_cast<long>(std::floor(lag_limit / delay.grid_step + 1e-9)));
+  const long k_max = std::min(last - 1, static_cast<long>(std::floor(lag_limit / delay.grid_step + 1e-9)));
+
+  // Coarse: the peak of the bare correlation. It favours lags at which the large early
+  // motion overlaps, so it picks the right oscillation cycle, but dropping the end samples
+  // biases it by a few samples when the signals do not start at zero (a pitch released
+  // from theta0).
   long best = 0;
   for (long k = -k_max; k <= k_max; ++k)
     if (c(k) > c(best)) best = k;
-
-  // The parabola through the peak and its neighbours, when both are inside the searched lags.
+  // Fine: climb to the nearest maximum of the normalized correlation, then the parabola
+  // through it and its neighbours, when both are inside the searched lags.
+  while (best < k_max && rho(best + 1) > rho(best)) ++best;
+  while (best > -k_max && rho(best - 1) > rho(best)) --best;
   double offset = 0.0;
   if (best > -k_max && best < k_max) {
-    const double cm = c(best - 1), c0 = c(best), cp = c(best + 1);
-    const double curvature = cm - 2 * c0 + cp;
-    if (curvature < 0) offset = std::clamp(0.5 * (cm - cp) / curvature, -0.5, 0.5);
+    const double rm = rho(best - 1), r0 = rho(best), rp = rho(best + 1);
+    const double curvature = rm - 2 * r0 + rp;
+    if (curvature < 0) offset = std::clamp(0.5 * (rm - rp) / curvature, -0.5, 0.5);
   }
   delay.seconds = (static_cast<double>(best) + offset) * delay.grid_step;
-  delay.correlation = c(best) / std::sqrt(energy_a * energy_b);
+  delay.correlation = rho(best);
   return delay;
 }
 

@@ -33,18 +33,21 @@ std::optional<double> first_time_at_limit(const std::vector<double>& t, const st
 struct Delay {
   double seconds = 0.0;      // > 0: the signal lags the reference, y(t) ~ y_ref(t - seconds)
   double grid_step = 0.0;    // the common uniform grid the correlation was computed on
-  double correlation = 0.0;  // normalized correlation at the peak lag, in [-1, 1]
+  double correlation = 0.0;  // normalized correlation of the rates at that lag, in [-1, 1]
   bool interpolated = false; // the recording instants differed: one signal was resampled
 };
 
-// The delay of y (recorded at t) relative to y_ref (at t_ref), as the lag that maximizes the
-// cross-correlation sum_i y_ref(s_i) y(s_i + lag) on a common uniform grid s_i over the
-// overlap of the two records, refined between grid points by a parabola through the peak
-// and its two neighbours. The grid is t_ref itself when both records share it; otherwise
-// its step is the finer of the two median recording steps (at most 2^20 points) and both
-// signals are linearly interpolated onto it. Lags are searched within +-max_lag (seconds;
-// <= 0: half the overlap). nullopt when the overlap holds fewer than 3 points or a signal
-// is identically zero.
+// The delay of y (recorded at t) relative to y_ref (at t_ref): the lag that maximizes the
+// cross-correlation c(lag) = sum_i y_ref'(s_i) y'(s_i + lag) of their rates (first
+// differences) on a common uniform grid s_i, refined between grid points by a parabola
+// through the peak and its two neighbours. Correlating the rates makes a delayed copy come
+// out at its delay even when the signals do not start at zero (a pitch released from
+// theta0): a run at rest before its record and settled after it has zero rate outside it,
+// which is what the correlation's zero padding assumes. The grid is t_ref itself when both
+// records share it; otherwise it spans their overlap, its step is the finer of the two
+// median recording steps (at most 2^20 points) and both signals are linearly interpolated
+// onto it. Lags are searched within +-max_lag (seconds; <= 0: half the overlap). nullopt
+// when the overlap holds fewer than 4 points or a signal is constant.
 std::optional<Delay> cross_correlation_delay(const std::vector<double>& t_ref, const std::vector<double>& y_ref,
                                              const std::vector<double>& t, const std::vector<double>& y,
                                              double max_lag = 0.0);

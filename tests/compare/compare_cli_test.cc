@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <cmath>
+#include <complex>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -86,14 +87,18 @@ double number(const std::string& text) {
 }
 
 // The continuous loop of first_order_continuous.json in closed form:
-// y' = K (r - y), r = A sin(w t), y(0) = 0.
+// y' = K (r - y), r = A exp(-c t) sin(w t) = Im(A exp(s0 t)) with s0 = -c + i w, y(0) = 0:
+// y = Im(A H(s0) exp(s0 t)) - Im(A H(s0)) exp(-K t), H(s) = K / (s + K).
 struct ContinuousLoop {
-  double A = 0.05, w = 2 * kPi * 1.0, K = 2 * kPi / 5, L = 3.0 * kPi / 180, c = 0.5, Ts = 0.01;
+  double A = 0.05, w = 2 * kPi * 1.0, K = 2 * kPi / 5, L = 2.5 * kPi / 180, c = 0.5, Ts = 0.01;
+  std::complex<double> s0() const { return {-c, w}; }
+  std::complex<double> H(std::complex<double> s) const { return K / (s + K); }
+  double r(double t) const { return A * std::exp(-c * t) * std::sin(w * t); }
   double y(double t) const {
-    const double d = K * K + w * w;
-    return A * K / d * (K * std::sin(w * t) - w * std::cos(w * t)) + A * K * w / d * std::exp(-K * t);
+    const auto p = A * H(s0());
+    return (p * std::exp(s0() * t)).imag() - p.imag() * std::exp(-K * t);
   }
-  double control(double t) const { return K * (A * std::sin(w * t) - y(t)); }
+  double control(double t) const { return K * (r(t) - y(t)); }
   // First instant |K e| reaches L: scan, then bisection.
   double saturation_time() const {
     const double step = 1e-5;
@@ -114,12 +119,12 @@ struct ContinuousLoop {
     return peak;
   }
   // The sampled loop modelled as the continuous one with the hold's half-sample delay in the
-  // loop, L(s) = K exp(-s Ts/2) / s: the extra phase lag of its steady state at w, as a delay.
+  // loop, L(s) = K exp(-s Ts/2) / s: the phase of its response to exp(s0 t) relative to the
+  // continuous loop's, as a delay.
   double half_sample_model_delay() const {
-    const double h = w * Ts / 2;
-    const double lag_continuous = std::atan2(w, K);
-    const double lag_sampled = h + std::atan2(w - K * std::sin(h), K * std::cos(h));
-    return (lag_sampled - lag_continuous) / w;
+    const auto hold = std::exp(-s0() * (Ts / 2));
+    const auto sampled = K * hold / (s0() + K * hold);
+    return -std::arg(sampled / H(s0())) / w;
   }
 };
 
@@ -144,7 +149,7 @@ bool has_color(const QImage& image, const std::string& hex, int tolerance = 12) 
 
 TEST(CompareCli, TwoFirstOrderLoopsMatchTheirClosedFormsAndTheSampledOneLagsHalfASample) {
   const auto dir = fresh_dir("loops");
-  const auto o = run_cli("compare " + kContinuous + " " + kSampled + " --flap-limit 3 --out " + dir.string());
+  const auto o = run_cli("compare " + kContinuous + " " + kSampled + " --flap-limit 2.5 --out " + dir.string());
   ASSERT_EQ(o.code, 0) << o.err;
 
   // One CSV per run, named after the diagram file.
@@ -166,7 +171,7 @@ TEST(CompareCli, TwoFirstOrderLoopsMatchTheirClosedFormsAndTheSampledOneLagsHalf
   EXPECT_NEAR(number(c.at("peak_abs_theta_deg")), loop.peak_abs_y(10) * 180 / kPi, 1e-4);
   EXPECT_NEAR(number(c.at("t_energy_5pct_s")), std::log(20.0) / loop.c, 1e-5);
   EXPECT_NEAR(number(s.at("t_energy_5pct_s")), std::log(20.0) / loop.c, 1e-5);
-  EXPECT_NEAR(number(c.at("peak_abs_flap_deg")), 3.0, 1e-9);
+  EXPECT_NEAR(number(c.at("peak_abs_flap_deg")), 2.5, 1e-9);
   const double t_sat = loop.saturation_time();
   const double slope = std::abs(loop.control(t_sat) - loop.control(t_sat - 1e-6)) / 1e-6;
   EXPECT_GE(number(c.at("saturation_time_s")), t_sat - 1e-6 / slope - 1e-9);
@@ -181,7 +186,7 @@ TEST(CompareCli, TwoFirstOrderLoopsMatchTheirClosedFormsAndTheSampledOneLagsHalf
   EXPECT_GT(number(s.at("theta_correlation")), 0.99);
 
   // The table agrees with the metrics recomputed from the CSVs the command wrote.
-  const auto again = run_metrics::measure(sampled, {}, 3.0 * kPi / 180, &continuous);
+  const auto again = run_metrics::measure(sampled, {}, 2.5 * kPi / 180, &continuous);
   EXPECT_NEAR(number(s.at("peak_abs_theta_deg")), *again.peak_theta_deg, 1e-6);
   EXPECT_NEAR(number(s.at("peak_abs_flap_deg")), *again.peak_flap_deg, 1e-6);
   EXPECT_NEAR(number(s.at("saturation_time_s")), *again.saturation_time, 1e-9);
@@ -198,7 +203,7 @@ TEST(CompareCli, TwoFirstOrderLoopsMatchTheirClosedFormsAndTheSampledOneLagsHalf
   // The plot, in both formats.
   const std::string svg = slurp(dir / "compare.svg");
   EXPECT_NE(svg.find("<svg"), std::string::npos);
-  for (const char* text : {"continuous_loop", "sampled_loop", "[deg]", "Flap angle", "Total energy", "Plunge"})
+  for (const char* text : {"continuous_loop", "sampled_loop", "deg]", "Flap angle", "Total energy", "Plunge"})
     EXPECT_NE(svg.find(text), std::string::npos) << text;
   ASSERT_TRUE(fs::exists(dir / "compare.png"));
 #ifdef AEROBLOCKS_HAVE_QT
@@ -283,9 +288,21 @@ TEST(CompareCli, TheSameDiagramTwiceGetsTwoCsvsAndTwoNames) {
   EXPECT_NEAR(number(m.at("continuous_loop (2)").at("theta_correlation")), 1.0, 1e-12);
 }
 
-// The BACT wing at 1.05 V_F with the analog and the digital PI loops (diagrams/): the digital
-// loop lags the analog one, and both bring the energy below 5% of its initial value.
-TEST(CompareCli, BactDigitalLoopLagsTheAnalogOneAndBothDampTheFlutter) {
+// Zero crossings of a column (linear between samples) before t_max.
+std::vector<double> zero_crossings(const SimulationResult& r, const std::string& column, double t_max) {
+  const auto t = r.series("t");
+  const auto y = r.series(column);
+  std::vector<double> out;
+  for (std::size_t i = 0; i + 1 < y.size() && t[i + 1] <= t_max; ++i)
+    if ((y[i] > 0) != (y[i + 1] > 0)) out.push_back(t[i] + y[i] / (y[i] - y[i + 1]) * (t[i + 1] - t[i]));
+  return out;
+}
+
+// The BACT wing at 1.05 V_F with the analog and the digital PI loops (diagrams/): both bring
+// the energy below 5% of its initial value, and the delay of the digital pitch agrees with
+// a second method, the shift of its zero crossings over the first second (where most of the
+// correlation's weight is).
+TEST(CompareCli, BactDigitalAgainstAnalogLoop) {
   const fs::path analog = fs::path(AEROBLOCKS_SOURCE_DIR) / "diagrams/bact_analog_pi.json";
   const fs::path digital = fs::path(AEROBLOCKS_SOURCE_DIR) / "diagrams/bact_digital_pi.json";
   if (!fs::exists(analog) || !fs::exists(digital)) GTEST_SKIP() << "the BACT diagrams are not in this tree yet";
@@ -295,16 +312,29 @@ TEST(CompareCli, BactDigitalLoopLagsTheAnalogOneAndBothDampTheFlutter) {
   const auto m = read_metrics(dir / "metrics.csv");
   const auto& a = m.at("bact_analog_pi");
   const auto& d = m.at("bact_digital_pi");
-  EXPECT_GT(number(d.at("delay_s")), 0.0);
-  EXPECT_LT(number(d.at("delay_s")), 0.05);  // a few sample periods at most
-  EXPECT_NE(a.at("t_energy_5pct_s"), "never");
-  EXPECT_NE(d.at("t_energy_5pct_s"), "never");
-  EXPECT_GT(number(a.at("t_energy_5pct_s")), 0.0);
-  EXPECT_GT(number(d.at("t_energy_5pct_s")), 0.0);
-  // theta(0) = 2 deg, and the loops keep the pitch near it.
-  EXPECT_GE(number(a.at("peak_abs_theta_deg")), 2.0 - 1e-6);
-  EXPECT_LT(number(a.at("peak_abs_theta_deg")), 10.0);
-  EXPECT_LE(number(a.at("peak_abs_flap_deg")), 12.0 + 1e-6);
+  for (const auto* run : {&a, &d}) {
+    ASSERT_NE(run->at("t_energy_5pct_s"), "never");
+    EXPECT_GT(number(run->at("t_energy_5pct_s")), 0.0);
+    EXPECT_LT(number(run->at("t_energy_5pct_s")), 10.0);
+    // theta(0) = 2 deg is the largest pitch or close to it; the flap stays at its 12 deg stop
+    // (within the 1e-6 rad of the saturation test).
+    EXPECT_GE(number(run->at("peak_abs_theta_deg")), 2.0 - 1e-6);
+    EXPECT_LT(number(run->at("peak_abs_theta_deg")), 5.0);
+    EXPECT_LE(number(run->at("peak_abs_flap_deg")), 12.0 + 1e-6 * 180 / kPi);
+    EXPECT_NE(run->at("saturation_time_s"), "never");
+  }
+
+  const double delay = number(d.at("delay_s"));
+  const auto ca = zero_crossings(read_csv(dir / "bact_analog_pi.csv"), "theta", 1.0);
+  const auto cd = zero_crossings(read_csv(dir / "bact_digital_pi.csv"), "theta", 1.0);
+  ASSERT_GE(std::min(ca.size(), cd.size()), 4u);
+  double shift = 0;
+  const std::size_t n = std::min(ca.size(), cd.size());
+  for (std::size_t i = 0; i < n; ++i) shift += (cd[i] - ca[i]) / static_cast<double>(n);
+  EXPECT_NEAR(delay, shift, 2e-3) << "zero crossings shift by " << shift * 1e3 << " ms on average";
+  EXPECT_GT(number(d.at("theta_correlation")), 0.95);
+  ::testing::Test::RecordProperty("bact_digital_delay_ms", std::to_string(delay * 1e3));
+  ::testing::Test::RecordProperty("bact_zero_crossing_shift_ms", std::to_string(shift * 1e3));
 }
 
 }  // namespace

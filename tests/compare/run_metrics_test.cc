@@ -160,6 +160,22 @@ TEST(RunMetrics, DelayOfAShiftedCopyIsTheShiftToAMicrosecond) {
   EXPECT_NEAR(std::abs(d->seconds), kPi / s.omega, 2e-3);
 }
 
+TEST(RunMetrics, DelayOfARunReleasedFromAnOffsetIsItsDelay) {
+  // A pitch released from theta0 at t = 0 and its copy released `shift` later (held at
+  // theta0 until then; a negative shift: released before the record starts). Neither starts
+  // at zero, which biases a bare correlation peak by several samples (about 6 ms of 12.5);
+  // the parabola on the normalized correlation is within 0.2% of a sample.
+  const double theta0 = 0.035, sigma = 1.5, omega = 2 * kPi * 3.6;
+  const auto released = [&](double t) { return t < 0 ? theta0 : theta0 * std::exp(-sigma * t) * std::cos(omega * t); };
+  const auto t = grid(0, 10, 1e-3);
+  for (double shift : {-6.4e-3, 3.3e-3, 12.5e-3}) {
+    const auto d = cross_correlation_delay(t, sample(t, released), t, sample(t, [&](double x) { return released(x - shift); }));
+    ASSERT_TRUE(d);
+    EXPECT_NEAR(d->seconds, shift, 2e-6) << "shift " << shift;
+    EXPECT_GT(d->correlation, 0.999);
+  }
+}
+
 TEST(RunMetrics, DelayWithDifferentRecordingInstantsInterpolatesOnACommonGrid) {
   const DecayingSine s;
   const double shift = 3.21e-3;
@@ -176,7 +192,7 @@ TEST(RunMetrics, DelayWithDifferentRecordingInstantsInterpolatesOnACommonGrid) {
 TEST(RunMetrics, DelayNeedsSignal) {
   const auto t = grid(0, 1, 1e-3);
   EXPECT_FALSE(cross_correlation_delay(t, std::vector<double>(t.size(), 0.0), t, std::vector<double>(t.size(), 1.0)));
-  EXPECT_FALSE(cross_correlation_delay({0, 1}, {1, 2}, {0, 1}, {1, 2}));
+  EXPECT_FALSE(cross_correlation_delay({0, 1, 2}, {1, 2, 3}, {0, 1, 2}, {1, 2, 3}));
 }
 
 TEST(RunMetrics, MeasureReadsTheNamedColumnsInDegreesAndNamesMissingOnes) {
