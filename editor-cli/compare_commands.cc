@@ -1,6 +1,7 @@
 // compare: runs several diagrams side by side (one thread and one Simulator each), writes
 // their CSVs, a table of metrics (editor-cli/run_metrics.h) and a plot of pitch, plunge,
 // energy and flap for all of them. docs/compare.md describes the command and the metrics.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -305,6 +306,13 @@ plot::Figure comparison_figure(const std::vector<std::unique_ptr<Run>>& runs, co
       s.color = plot::palette()[i % plot::palette().size()];
       s.x = r.series(r.columns.front());
       s.y = r.series(spec.column);
+      if (o.plot_stop > 0) {
+        // Points past the axis would only be clipped (and fill the SVG); keep one beyond it.
+        const auto past = std::upper_bound(s.x.begin(), s.x.end(), o.plot_stop);
+        const auto keep = static_cast<std::size_t>(past - s.x.begin()) + (past == s.x.end() ? 0 : 1);
+        s.x.resize(keep);
+        s.y.resize(keep);
+      }
       for (double& y : s.y) y *= spec.scale;
       t_lo = std::min(t_lo, s.x.front());
       t_hi = std::max(t_hi, s.x.back());
