@@ -2,6 +2,9 @@
 include(GoogleTest)
 add_library(aeroblocks_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/block_harness.cc)
 target_link_libraries(aeroblocks_test_support PUBLIC aeroblocks_runtime GTest::gtest)
+# Replaces the global operator new to count allocations: only for executables of their own.
+add_library(aeroblocks_allocation_counter STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cc)
+target_include_directories(aeroblocks_allocation_counter PUBLIC ${CMAKE_SOURCE_DIR})
 
 # aeroblocks_add_test(NAME sources... [LIBS libs...] [LABELS labels...])
 function(aeroblocks_add_test name)

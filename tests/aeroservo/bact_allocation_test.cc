@@ -3,27 +3,10 @@
 // (a global operator new that counts calls around advance_to()).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "tests/support/allocation_counter.h"
 
 #include "runtime/sim/simulator.h"
 
-namespace {
-std::atomic<long> allocations{0};
-std::atomic<bool> counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace aeroblocks {
 namespace {
@@ -33,11 +16,10 @@ void expect_no_allocation(const std::string& name, const std::vector<Override>& 
   Simulator sim(*d);
   sim.initialize();
   sim.advance_to(d->to_ticks(0.5, "", ""));  // every lazy path once (saturation, events)
-  allocations = 0;
-  counting = true;
+  testing::start_counting_allocations();
   sim.advance_to(d->stop_tick);
-  counting = false;
-  EXPECT_EQ(allocations.load(), 0) << name;
+  const long allocations = testing::stop_counting_allocations();
+  EXPECT_EQ(allocations, 0) << name;
   sim.finish();
 }
 

@@ -6,4 +6,4 @@ target_compile_definitions(runtime_tests PRIVATE
 add_dependencies(runtime_tests aeroblocks)
 
 # Its own executable: it replaces the global operator new to count allocations.
-aeroblocks_add_test(allocation_tests allocation_test.cc)
+aeroblocks_add_test(allocation_tests allocation_test.cc LIBS aeroblocks_allocation_counter)
