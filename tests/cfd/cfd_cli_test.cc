@@ -8,6 +8,7 @@
 
 #include "editor-cli/commands.h"
 #include "runtime/core/errors.h"
+#include "tests/support/scratch.h"
 
 namespace aeroblocks {
 namespace {
@@ -34,8 +35,8 @@ double value_after(const std::string& out, const std::string& key) {
 }
 
 TEST(CfdCommands, SteadyPrintsCoefficientsAndWritesCp) {
-  const auto cp = std::filesystem::temp_directory_path() / "aeroblocks_cfd_cli_cp.csv";
-  const auto vtk = std::filesystem::temp_directory_path() / "aeroblocks_cfd_cli.vtk";
+  const auto cp = testing::scratch_path("aeroblocks_cfd_cli_cp.csv");
+  const auto vtk = testing::scratch_path("aeroblocks_cfd_cli.vtk");
   const std::string out = run({"cfd", "steady", "--airfoil", "naca0012", "--mach", "0.5", "--alpha", "0", "--grid",
                                "64x16", "--drop", "1e-8", "--cp", cp.string(), "--vtk", vtk.string()});
   EXPECT_NEAR(value_after(out, "C_L"), 0.0, 1e-5);  // symmetric section at zero incidence
@@ -63,7 +64,7 @@ TEST(CfdCommands, SteadyPrintsCoefficientsAndWritesCp) {
 }
 
 TEST(CfdCommands, PitchWritesTheHistory) {
-  const auto csv = std::filesystem::temp_directory_path() / "aeroblocks_cfd_cli_pitch.csv";
+  const auto csv = testing::scratch_path("aeroblocks_cfd_cli_pitch.csv");
   const std::string out = run({"cfd", "pitch", "--mach", "0.5", "--mean", "0", "--amplitude", "1", "--k", "0.1",
                                "--grid", "32x8", "--steps-per-cycle", "8", "--cycles", "1", "--out", csv.string()});
   EXPECT_NE(out.find("last cycle"), std::string::npos);

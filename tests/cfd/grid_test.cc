@@ -7,6 +7,7 @@
 
 #include "cfd/airfoil.h"
 #include "cfd/grid.h"
+#include "tests/support/scratch.h"
 
 namespace aeroblocks::cfd {
 namespace {
@@ -49,7 +50,7 @@ TEST(Airfoil, Naca2412CamberLine) {
 
 TEST(Airfoil, SeligFileMatchesTheAnalyticSection) {
   const Airfoil exact = Airfoil::naca4("naca0012");
-  const auto path = std::filesystem::temp_directory_path() / "aeroblocks_cfd_naca0012.dat";
+  const auto path = testing::scratch_path("aeroblocks_cfd_naca0012.dat");
   {
     std::ofstream out(path);
     out << "NACA 0012 (test)\n";
@@ -74,7 +75,7 @@ TEST(Airfoil, SeligFileMatchesTheAnalyticSection) {
 }
 
 TEST(Airfoil, BadCoordinateFilesAreRejected) {
-  const auto path = std::filesystem::temp_directory_path() / "aeroblocks_cfd_bad.dat";
+  const auto path = testing::scratch_path("aeroblocks_cfd_bad.dat");
   { std::ofstream(path) << "name\n1 0\n0.5 0.05\nnot numbers\n"; }
   EXPECT_THROW(Airfoil::from_selig_file(path), std::invalid_argument);
   std::filesystem::remove(path);

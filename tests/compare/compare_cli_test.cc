@@ -16,6 +16,7 @@
 
 #include "editor-cli/run_metrics.h"
 #include "runtime/sim/simulator.h"
+#include "tests/support/scratch.h"
 
 #ifdef AEROBLOCKS_HAVE_QT
 #include <QtGui/QImage>
@@ -39,20 +40,20 @@ std::string slurp(const fs::path& path) {
 
 Outcome run_cli(const std::string& args) {
   static int counter = 0;
-  const auto base = fs::temp_directory_path() / ("aeroblocks_compare_cli_" + std::to_string(++counter));
+  const auto base = testing::scratch_path("aeroblocks_compare_cli_" + std::to_string(++counter));
   const std::string cmd = std::string(AEROBLOCKS_BINARY) + " " + args + " >" + base.string() + ".out 2>" + base.string() + ".err";
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(base.string() + ".out"), slurp(base.string() + ".err")};
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("aeroblocks_compare_" + name);
+  const auto dir = testing::scratch_path("aeroblocks_compare_" + name);
   fs::remove_all(dir);
   return dir;
 }
 
 fs::path write(const std::string& name, const std::string& text) {
-  const auto path = fs::temp_directory_path() / name;
+  const auto path = testing::scratch_path(name);
   std::ofstream(path) << text;
   return path;
 }

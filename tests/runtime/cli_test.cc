@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "runtime/sim/simulator.h"
+#include "tests/support/scratch.h"
 
 namespace aeroblocks {
 namespace {
@@ -20,7 +21,7 @@ struct Outcome {
 };
 
 Outcome run_cli(const std::string& args) {
-  const auto err = fs::temp_directory_path() / "aeroblocks_cli_err.txt";
+  const auto err = testing::scratch_path("aeroblocks_cli_err.txt");
   const std::string cmd = std::string(AEROBLOCKS_BINARY) + " " + args + " >/dev/null 2>" + err.string();
   const int status = std::system(cmd.c_str());
   std::ifstream in(err);
@@ -29,7 +30,7 @@ Outcome run_cli(const std::string& args) {
 }
 
 fs::path write(const std::string& name, const std::string& text) {
-  const auto path = fs::temp_directory_path() / name;
+  const auto path = testing::scratch_path(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -42,7 +43,7 @@ const char* kGood = R"({"format": "aeroblocks/1", "time": {"stop": 1},
 
 TEST(Cli, RunWritesTheCsvAndExitsZero) {
   const auto diagram = write("cli_good.json", kGood);
-  const auto csv = fs::temp_directory_path() / "cli_good.csv";
+  const auto csv = testing::scratch_path("cli_good.csv");
   const auto o = run_cli("run " + diagram.string() + " --out " + csv.string());
   EXPECT_EQ(o.code, 0) << o.err;
   const auto r = read_csv(csv);
@@ -53,7 +54,7 @@ TEST(Cli, RunWritesTheCsvAndExitsZero) {
 
 TEST(Cli, SetAndStopOverrideTheFile) {
   const auto diagram = write("cli_set.json", kGood);
-  const auto csv = fs::temp_directory_path() / "cli_set.csv";
+  const auto csv = testing::scratch_path("cli_set.csv");
   const auto o = run_cli("run " + diagram.string() + " --set c.value=5 --stop 2 --out " + csv.string());
   EXPECT_EQ(o.code, 0) << o.err;
   const auto r = read_csv(csv);
@@ -79,7 +80,7 @@ TEST(Cli, FailedRunExitsOneAndKeepsTheRows) {
     "blocks": [{"id": "p", "type": "continuous.state_space", "params": {"A": [[1000]], "B": [[0]], "C": [[1]], "x0": [1]}},
                {"id": "z", "type": "source.constant", "params": {"value": 0}}],
     "links": [{"from": "z.y", "to": "p.u"}], "record": [{"signal": "p.y", "name": "x"}], "output": {"period": 0.01}})");
-  const auto csv = fs::temp_directory_path() / "cli_fail.csv";
+  const auto csv = testing::scratch_path("cli_fail.csv");
   const auto o = run_cli("run " + diagram.string() + " --out " + csv.string());
   EXPECT_EQ(o.code, 1) << o.err;
   EXPECT_NE(o.err.find("rows recorded so far"), std::string::npos) << o.err;

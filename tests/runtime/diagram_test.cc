@@ -6,6 +6,7 @@
 
 #include "runtime/core/errors.h"
 #include "runtime/graph/diagram_spec.h"
+#include "tests/support/scratch.h"
 
 namespace aeroblocks {
 namespace {
@@ -80,7 +81,7 @@ TEST(DiagramSpec, SchemaViolationNamesTheBlockAndTheMember) {
 }
 
 TEST(DiagramSpec, InvalidJsonNamesTheLine) {
-  const auto path = std::filesystem::temp_directory_path() / "aeroblocks_bad.json";
+  const auto path = testing::scratch_path("aeroblocks_bad.json");
   std::ofstream(path) << "{\n  \"format\": \"aeroblocks/1\",\n  \"blocks\": [,]\n}\n";
   try {
     load_diagram(path);

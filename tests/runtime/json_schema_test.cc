@@ -35,7 +35,9 @@ TEST(JsonSchema, RefsAnyOfAndPatterns) {
 TEST(JsonSchema, EveryShippedDiagramSatisfiesTheSchema) {
   int checked = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(AEROBLOCKS_SOURCE_DIR "/diagrams")) {
-    if (entry.path().extension() != ".json" || entry.path().parent_path().filename() == "data") continue;
+    // data/ holds parameter files and targets/ design targets: other formats, with their own tests.
+    const auto folder = entry.path().parent_path().filename();
+    if (entry.path().extension() != ".json" || folder == "data" || folder == "targets") continue;
     const json doc = json::parse(read_json_file(entry.path()).dump());
     const auto v = diagram_schema().validate(doc);
     EXPECT_TRUE(v.empty()) << entry.path() << ": " << (v.empty() ? "" : v[0].pointer + " " + v[0].message);
