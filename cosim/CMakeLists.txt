@@ -4,7 +4,6 @@ find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
 add_library(aeroblocks_cosim STATIC
   protocol.cc
   channel.cc
-  block_executor.cc
   server.cc
   remote_block.cc)
 target_include_directories(aeroblocks_cosim SYSTEM PUBLIC ${ASIO_INCLUDE_DIR})

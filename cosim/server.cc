@@ -8,7 +8,7 @@
 #include <optional>
 #include <thread>
 
-#include "cosim/block_executor.h"
+#include "runtime/sim/standalone_block.h"
 #include "cosim/channel_impl.h"
 #include "cosim/protocol.h"
 #include "runtime/core/errors.h"
@@ -196,7 +196,7 @@ class Session {
       if (!block_->can_run_remotely(&why)) {
         throw InputError(ErrorLocation{file, id_, "remote"}, "block type '" + type_ + "' cannot run remotely: " + why);
       }
-      executor_ = std::make_unique<BlockExecutor>(*block_);
+      executor_ = std::make_unique<StandaloneBlock>(*block_);
       block_->initialize();
       initialized_ = true;
       nu_ = static_cast<std::size_t>(executor_->total_input_width());
@@ -329,7 +329,7 @@ class Session {
   double tick_seconds_ = kDefaultTickSeconds;
   double timeout_s_ = 10.0;
   std::unique_ptr<Block> block_;
-  std::unique_ptr<BlockExecutor> executor_;
+  std::unique_ptr<StandaloneBlock> executor_;
   bool initialized_ = false;
   bool discrete_ = false;
   std::size_t nu_ = 0, ny_ = 0;

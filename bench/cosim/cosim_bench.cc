@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "cfd/euler_solver.h"
-#include "cosim/block_executor.h"
+#include "runtime/sim/standalone_block.h"
 #include "cosim/remote_block.h"
 #include "cosim/server.h"
 #include "runtime/core/registry.h"
@@ -58,7 +58,7 @@ void BM_StatelessEvaluation(benchmark::State& state, bool remote) {
   const int width = static_cast<int>(state.range(0));
   std::unique_ptr<LoopbackServer> server = remote ? std::make_unique<LoopbackServer>() : nullptr;
   auto block = build("math.gain", {{"k", 1.5}}, width, std::nullopt, remote ? server->port() : 0);
-  BlockExecutor ex(*block);
+  StandaloneBlock ex(*block);
   block->initialize();
   double t = 0.0;
   for (auto _ : state) {
@@ -78,7 +78,7 @@ void BM_DiscreteHit(benchmark::State& state, bool remote) {
   std::unique_ptr<LoopbackServer> server = remote ? std::make_unique<LoopbackServer>() : nullptr;
   const auto st = SampleTime::discrete(0.005);
   auto block = build("discrete.unit_delay", {{"x0", 0.0}}, width, st, remote ? server->port() : 0);
-  BlockExecutor ex(*block);
+  StandaloneBlock ex(*block);
   block->initialize();
   long k = 0;
   for (auto _ : state) {

@@ -126,19 +126,6 @@ def main(src, dst):
         svg_plot(os.path.join(dst, "ct5_dt_study.svg"), series, "alpha (deg)", "C_L",
                  "CT5 on 96x32: time-step halving")
 
-    # BACT coupled runs: theta(t), CFD against the quasi-steady model.
-    for kind in ("open_loop", "analog_pi"):
-        series = []
-        for name, label in ((f"bact_{kind}.csv", "quasi-steady (linear)"), (f"bact_cfd_{kind}.csv", "Euler CFD")):
-            p = os.path.join(src, name)
-            if os.path.exists(p):
-                rows = [r for r in read(p) if float(r["t"]) <= 2.0 + 1e-9]
-                series.append((label, [float(r["t"]) for r in rows], [math.degrees(float(r["theta"])) for r in rows],
-                               "line"))
-        if series:
-            svg_plot(os.path.join(dst, f"bact_{kind}_theta.svg"), series, "t (s)", "theta (deg)",
-                     f"BACT {kind.replace('_', ' ')} at 1.05 V_F, theta(0) = 2 deg")
-
 
 if __name__ == "__main__":
     if len(sys.argv) != 3:

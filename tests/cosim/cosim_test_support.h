@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cosim/block_executor.h"
+#include "runtime/sim/standalone_block.h"
 #include "cosim/channel.h"
 #include "cosim/protocol.h"
 #include "cosim/remote_block.h"

@@ -44,7 +44,7 @@ MessageType raw_hello(Channel& c, const json& body, std::uint32_t version = kPro
 // A well-behaved client after a bad one: the server must still serve.
 void expect_good_client(int port) {
   auto remote = make_remote("math.gain", {{"k", 4.0}}, {2}, port, 2.0);
-  BlockExecutor ex(*remote);
+  StandaloneBlock ex(*remote);
   remote->initialize();
   ex.packed_inputs()[0] = 1.5;
   ex.packed_inputs()[1] = -2.0;
@@ -84,7 +84,7 @@ TEST(CosimFaults, ServerProcessKilledMidRun) {
   const int port = serve.wait_for_port();
   ASSERT_GT(port, 0);
   auto remote = make_remote("math.gain", {{"k", 2.0}}, {1}, port, 2.0, std::nullopt, "aero");
-  BlockExecutor ex(*remote);
+  StandaloneBlock ex(*remote);
   remote->initialize();
   for (int i = 0; i < 10; ++i) {
     ex.packed_inputs()[0] = i;
@@ -128,7 +128,7 @@ TEST(CosimFaults, ServerStallsPastTheTimeout) {
   ServerThread server;
   auto remote = make_remote("cosimtest.sleeper", {{"delay_s", 1.0}, {"after_t", 1.0}}, {1}, server.port(), 0.3,
                             std::nullopt, "cfd");
-  BlockExecutor ex(*remote);
+  StandaloneBlock ex(*remote);
   remote->initialize();
   ex.evaluate_outputs(0.0, false);
   const auto start = Clock::now();
@@ -219,7 +219,7 @@ TEST(CosimFaults, MalformedReplyFromTheServer) {
     c.read_frame(frame, 2.0, "anything");  // until the client hangs up
   });
   auto remote = make_remote("math.gain", {{"k", 2.0}}, {1}, fake.port(), 2.0);
-  BlockExecutor ex(*remote);
+  StandaloneBlock ex(*remote);
   remote->initialize();
   const std::string message = run_error_of([&] { ex.evaluate_outputs(0.0, false); });
   EXPECT_NE(message.find("malformed reply to request 1: 4 payload bytes, expected 8 for 1 outputs"), std::string::npos)
@@ -236,7 +236,7 @@ TEST(CosimFaults, GarbageHeaderFromTheServer) {
     c.read_frame(frame, 2.0, "anything");
   });
   auto remote = make_remote("math.gain", {{"k", 2.0}}, {1}, fake.port(), 2.0);
-  BlockExecutor ex(*remote);
+  StandaloneBlock ex(*remote);
   remote->initialize();
   const std::string message = run_error_of([&] { ex.evaluate_outputs(0.0, false); });
   EXPECT_NE(message.find("malformed frame"), std::string::npos) << message;
@@ -280,7 +280,7 @@ TEST(CosimFaults, OutOfSequenceReply) {
     reported_to_server = testing::read_error_text(c, 2.0);
   });
   auto remote = make_remote("math.gain", {{"k", 2.0}}, {1}, fake.port(), 2.0);
-  BlockExecutor ex(*remote);
+  StandaloneBlock ex(*remote);
   remote->initialize();
   const std::string message = run_error_of([&] { ex.evaluate_outputs(0.0, false); });
   EXPECT_NE(message.find("out-of-sequence reply: sent request 1"), std::string::npos) << message;
@@ -367,7 +367,7 @@ TEST(CosimFaults, PortInUseGetsAClearMessage) {
 TEST(CosimFaults, ABlockFailingInTheServerIsRaisedByTheClient) {
   ServerThread server;
   auto remote = make_remote("cosimtest.thrower", {{"at_t", 0.5}}, {1}, server.port(), 2.0, std::nullopt, "flow");
-  BlockExecutor ex(*remote);
+  StandaloneBlock ex(*remote);
   remote->initialize();
   ex.evaluate_outputs(0.0, false);
   const std::string message = run_error_of([&] { ex.evaluate_outputs(0.5, false); });

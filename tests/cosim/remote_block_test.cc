@@ -48,7 +48,7 @@ TEST(CosimRemote, StatelessMatrixGainIsBitIdenticalToInProcess) {
   auto local = make_local("math.gain", params, {3});
   auto remote = make_remote("math.gain", params, {3}, server.port());
   ASSERT_EQ(remote->outputs_decl()[0].width, 2);
-  BlockExecutor in_process(*local), proxied(*remote);
+  StandaloneBlock in_process(*local), proxied(*remote);
   local->initialize();
   remote->initialize();
 
@@ -78,7 +78,7 @@ TEST(CosimRemote, InheritedWidthIsForwardedAndOutputWidthResynced) {
   ServerThread server;
   auto remote = make_remote("math.gain", {{"k", 2.5}}, {4}, server.port());
   ASSERT_EQ(remote->outputs_decl()[0].width, 4);  // the local declaration sized it from the input
-  BlockExecutor proxied(*remote);
+  StandaloneBlock proxied(*remote);
   remote->initialize();
   const double u[4] = {1, -2, 0.5, 4};
   std::copy(u, u + 4, proxied.packed_inputs().begin());
@@ -89,7 +89,7 @@ TEST(CosimRemote, InheritedWidthIsForwardedAndOutputWidthResynced) {
 
 // The simulator's sequence at a hit: outputs from the state before the update, then the
 // update (whose inputs may have changed meanwhile: a delay in a loop), then commit.
-void run_hits(BlockExecutor& ex, int hits, double period, bool stale_inputs_at_outputs) {
+void run_hits(StandaloneBlock& ex, int hits, double period, bool stale_inputs_at_outputs) {
   double previous_u = 0.0;
   for (int k = 0; k < hits; ++k) {
     const double t = k * period;
@@ -109,7 +109,7 @@ TEST(CosimRemote, DiscreteBlockExchangesOncePerHitAndMatchesInProcess) {
   auto local = make_local("cosimtest.accumulator", params, {2}, st);
   auto remote = make_remote("cosimtest.accumulator", params, {2}, server.port(), 5.0, st);
   EXPECT_EQ(remote->num_discrete_states(), 0);  // the server holds the state
-  BlockExecutor in_process(*local), proxied(*remote);
+  StandaloneBlock in_process(*local), proxied(*remote);
   local->initialize();
   remote->initialize();
 
@@ -139,7 +139,7 @@ TEST(CosimRemote, UpdateUsesTheInputsSeenAtUpdateTimeNotAtOutputTime) {
   const auto st = SampleTime::discrete(0.01);
   auto local = make_local("cosimtest.accumulator", {}, {1}, st);
   auto remote = make_remote("cosimtest.accumulator", {}, {1}, server.port(), 5.0, st);
-  BlockExecutor in_process(*local), proxied(*remote);
+  StandaloneBlock in_process(*local), proxied(*remote);
   local->initialize();
   remote->initialize();
   run_hits(in_process, 20, 0.01, true);
@@ -157,7 +157,7 @@ TEST(CosimRemote, InternalCommittedStateAndUpdateTimesTravel) {
   const auto st = SampleTime::discrete(0.01);
   auto local = make_local("cosimtest.internal_sum", {}, {1}, st);
   auto remote = make_remote("cosimtest.internal_sum", {}, {1}, server.port(), 5.0, st);
-  BlockExecutor in_process(*local), proxied(*remote);
+  StandaloneBlock in_process(*local), proxied(*remote);
   local->initialize();
   remote->initialize();
   run_hits(in_process, 30, 0.01, false);
@@ -176,7 +176,7 @@ TEST(CosimRemote, RepeatedEvaluationAtAHitIsCachedAndPostUpdateEvaluationSeesThe
   ServerThread server;
   const auto st = SampleTime::discrete(0.5);
   auto remote = make_remote("cosimtest.accumulator", {}, {1}, server.port(), 5.0, st);
-  BlockExecutor proxied(*remote);
+  StandaloneBlock proxied(*remote);
   remote->initialize();
   auto& r = as_remote(*remote);
   proxied.packed_inputs()[0] = 3.0;
@@ -204,7 +204,7 @@ TEST(CosimRemote, RepeatedEvaluationAtAHitIsCachedAndPostUpdateEvaluationSeesThe
 TEST(CosimRemote, ModesAreSetOnlyOutsideIntegrationOnTheServer) {
   ServerThread server;
   auto remote = make_remote("cosimtest.sign_hold", {}, {1}, server.port());
-  BlockExecutor proxied(*remote);
+  StandaloneBlock proxied(*remote);
   remote->initialize();
   proxied.packed_inputs()[0] = 2.0;
   proxied.evaluate_outputs(0.0, false);  // mode := +1
@@ -222,7 +222,7 @@ TEST(CosimRemote, ARunCanBeRepeatedWithFreshServerState) {
   const auto st = SampleTime::discrete(0.1);
   auto remote = make_remote("cosimtest.accumulator", {}, {1}, server.port(), 5.0, st);
   for (int run = 0; run < 2; ++run) {
-    BlockExecutor proxied(*remote);
+    StandaloneBlock proxied(*remote);
     remote->initialize();
     run_hits(proxied, 4, 0.1, false);
     proxied.evaluate_outputs(0.4, false);
@@ -274,7 +274,7 @@ TEST(CosimRemote, StepsAreAllocationFree) {
   ServerThread server;
   const auto st = SampleTime::discrete(0.01);
   auto remote = make_remote("cosimtest.accumulator", {{"z0", json::array({0, 0, 0})}}, {3}, server.port(), 5.0, st);
-  BlockExecutor proxied(*remote);
+  StandaloneBlock proxied(*remote);
   remote->initialize();
   run_hits(proxied, 5, 0.01, false);  // warm up (Asio caches its handler memory)
   g_allocations = 0;
@@ -295,7 +295,7 @@ TEST(CosimRemote, TwoServersAtOnce) {
   auto sum = make_remote("cosimtest.accumulator", {}, {1}, controller.port(), 5.0, st);
   auto gain_local = make_local("math.gain", {{"k", -3.0}}, {1});
   auto sum_local = make_local("cosimtest.accumulator", {}, {1}, st);
-  BlockExecutor g(*gain), s(*sum), gl(*gain_local), sl(*sum_local);
+  StandaloneBlock g(*gain), s(*sum), gl(*gain_local), sl(*sum_local);
   gain->initialize();
   sum->initialize();
   // A loop: the accumulator integrates the gained copy of its own delayed output plus 1.

@@ -1,5 +1,6 @@
 // Drives one block outside any diagram, for unit tests: set inputs and state, call each
 // evaluation method, read the results. Widths of inherited inputs are given explicitly.
+// The buffers are a StandaloneBlock's (the same the co-simulation server steps blocks with).
 #pragma once
 
 #include <map>
@@ -11,6 +12,7 @@
 
 #include "runtime/core/block.h"
 #include "runtime/core/registry.h"
+#include "runtime/sim/standalone_block.h"
 
 namespace aeroblocks::testing {
 
@@ -30,9 +32,9 @@ class BlockHarness {
   void set_input(int port, std::vector<double> value);
   void set_input(const std::string& port, std::vector<double> value);
 
-  std::vector<double>& x() { return x_; }
-  std::vector<double>& xd() { return xd_; }
-  std::vector<int>& modes() { return modes_; }
+  std::vector<double>& x() { return state_->continuous_state(); }
+  std::vector<double>& xd() { return state_->discrete_state(); }
+  std::vector<int>& modes() { return state_->modes(); }
 
   // Evaluates every output (integrating=false lets the block set its modes from inputs).
   std::vector<double> output(int port, bool integrating = false);
@@ -49,19 +51,11 @@ class BlockHarness {
   void integrate(double duration, int steps);
 
  private:
-  BlockContext context(bool integrating);
-  void evaluate_outputs(bool integrating);
+  BlockContext context(bool integrating) { return state_->context(t_, integrating); }
 
   std::unique_ptr<Block> block_;
+  std::unique_ptr<StandaloneBlock> state_;
   double t_ = 0.0;
-  std::vector<std::vector<double>> u_;
-  std::vector<const double*> u_ptr_;
-  std::vector<int> u_width_;
-  std::vector<std::vector<double>> y_;
-  std::vector<double*> y_ptr_;
-  std::vector<int> y_width_;
-  std::vector<double> x_, xd_;
-  std::vector<int> modes_;
 };
 
 }  // namespace aeroblocks::testing

@@ -1,10 +1,10 @@
-#include "cosim/block_executor.h"
+#include "runtime/sim/standalone_block.h"
 
 #include <algorithm>
 #include <stdexcept>
 #include <string>
 
-namespace aeroblocks::cosim {
+namespace aeroblocks {
 
 void resolve_input_widths(Block& block, std::span<const int> widths) {
   const auto& ins = block.inputs();
@@ -27,7 +27,7 @@ void resolve_input_widths(Block& block, std::span<const int> widths) {
   block.on_input_widths(widths);
 }
 
-BlockExecutor::BlockExecutor(Block& block) : block_(block) {
+StandaloneBlock::StandaloneBlock(Block& block) : block_(block) {
   std::size_t nu = 0, ny = 0;
   for (const auto& in : block.inputs()) {
     if (in.width < 1) throw std::invalid_argument("input '" + in.name + "' has no width");
@@ -58,7 +58,7 @@ BlockExecutor::BlockExecutor(Block& block) : block_(block) {
   block.initial_state(x_, xd_, modes_);
 }
 
-BlockContext BlockExecutor::context(double t, bool integrating) {
+BlockContext StandaloneBlock::context(double t, bool integrating) {
   BlockContext c;
   c.t = t;
   c.u = u_ptr_.data();
@@ -73,15 +73,24 @@ BlockContext BlockExecutor::context(double t, bool integrating) {
   return c;
 }
 
-void BlockExecutor::evaluate_outputs(double t, bool integrating) {
+std::span<double> StandaloneBlock::input(int port) {
+  return std::span<double>(u_).subspan(static_cast<std::size_t>(u_ptr_[port] - u_.data()),
+                                       static_cast<std::size_t>(u_width_[port]));
+}
+
+std::span<const double> StandaloneBlock::output(int port) const {
+  return {y_ptr_[port], static_cast<std::size_t>(y_width_[port])};
+}
+
+void StandaloneBlock::evaluate_outputs(double t, bool integrating) {
   block_.outputs(context(t, integrating), BlockOutputs{y_ptr_.data(), y_width_.data()});
 }
 
-void BlockExecutor::discrete_update(double t) {
+void StandaloneBlock::discrete_update(double t) {
   std::copy(xd_.begin(), xd_.end(), xd_next_.begin());
   block_.discrete_update(context(t, false), xd_next_);
   xd_.swap(xd_next_);
   block_.commit_discrete_update();
 }
 
-}  // namespace aeroblocks::cosim
+}  // namespace aeroblocks
