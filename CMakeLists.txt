@@ -23,6 +23,8 @@ find_package(Qt6 QUIET COMPONENTS Gui Svg)
 
 # Where the shipped data (diagrams/data/bact.json) lives, for "reference": "bact".
 set(AEROBLOCKS_DATA_DIR "${CMAKE_SOURCE_DIR}/diagrams/data")
+# Where the optional modules (GA with pagmo2, plots with Qt 6) are built and opened from.
+set(AEROBLOCKS_MODULE_DIR "${CMAKE_BINARY_DIR}/modules")
 
 enable_testing()
 add_subdirectory(runtime)

@@ -5,19 +5,11 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <thread>
 
 #include "runtime/core/errors.h"
 #include "runtime/core/params.h"
 #include "runtime/graph/diagram_spec.h"
 
-#ifdef AEROBLOCKS_HAVE_PAGMO
-#include <pagmo/algorithm.hpp>
-#include <pagmo/algorithms/sga.hpp>
-#include <pagmo/population.hpp>
-#include <pagmo/problem.hpp>
-#include <pagmo/threading.hpp>
-#endif
 
 namespace aeroblocks::analysis {
 
@@ -29,29 +21,6 @@ std::string vector_text(const Eigen::VectorXd& v) {
   std::string s = "[";
   for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? "," : "") + override_number(v[i]);
   return s + "]";
-}
-
-// Runs fn(i) for i in [0, n) on at most `threads` threads; each i is independent.
-void parallel_for(int n, int threads, const std::function<void(int)>& fn) {
-  if (threads <= 1 || n <= 1) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(n));
-  for (int begin = 0; begin < n; begin += threads) {
-    std::vector<std::thread> pool;
-    for (int i = begin; i < std::min(n, begin + threads); ++i)
-      pool.emplace_back([&, i] {
-        try {
-          fn(i);
-        } catch (...) {
-          errors[static_cast<std::size_t>(i)] = std::current_exception();
-        }
-      });
-    for (auto& t : pool) t.join();
-  }
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace
@@ -306,113 +275,28 @@ FlutterResult GainDesign::flutter(const Eigen::VectorXd& gains) const {
 
 // ------------------------------------------------------------------ genetic algorithm
 
-#ifdef AEROBLOCKS_HAVE_PAGMO
-namespace {
-
-// The pagmo user-defined problem: minimize J over the box |gain| <= gain_limit.
-struct GainProblem {
-  std::shared_ptr<const GainDesign> design;
-  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
-    return {design->evaluate(Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()))).J};
-  }
-  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
-    const double limit = design->target().gain_limit;
-    const auto n = static_cast<std::size_t>(design->num_gains());
-    return {pagmo::vector_double(n, -limit), pagmo::vector_double(n, limit)};
-  }
-  // evaluate() is const and keeps no shared state.
-  pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::constant; }
-  std::string get_name() const { return "PI gains against a target V-g diagram"; }
-};
-
-}  // namespace
-#endif
-
-bool genetic_algorithm_available() {
-#ifdef AEROBLOCKS_HAVE_PAGMO
-  return true;
-#else
-  return false;
-#endif
-}
-
 DesignResult optimize(const GainDesign& design, const GaOptions& options) {
-#ifndef AEROBLOCKS_HAVE_PAGMO
-  (void)design;
-  (void)options;
-  throw InputError("the design needs pagmo2 (Debian libpagmo-dev); this build was made without it");
-#else
   const auto started = std::chrono::steady_clock::now();
   if (options.islands < 1) throw InputError(ErrorLocation{"", "", "--islands"}, "expected at least 1 island");
   if (options.generations < 1) throw InputError(ErrorLocation{"", "", "--generations"}, "expected at least 1 generation");
   if (options.population < 4 * options.islands)
     throw InputError(ErrorLocation{"", "", "--population"},
                      "expected at least 4 individuals per island (" + std::to_string(4 * options.islands) + ")");
-  const int islands = options.islands;
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, islands);
-
-  // A non-owning shared_ptr: the problem copies live only inside this call.
-  std::shared_ptr<const GainDesign> shared(&design, [](const GainDesign*) {});
-  pagmo::problem problem{GainProblem{shared}};
-  std::vector<pagmo::population> populations(static_cast<std::size_t>(islands));
-  std::vector<pagmo::algorithm> algorithms;
-  for (int i = 0; i < islands; ++i) {
-    const unsigned seed = options.seed * 7919u + 104729u * static_cast<unsigned>(i + 1);
-    // Real-coded GA: tournament selection, simulated binary crossover, Gaussian mutation
-    // (sigma = 10% of the bounds), elitist reinsertion.
-    algorithms.emplace_back(pagmo::sga(1u, 0.9, 10.0, 0.25, 0.1, 2u, "sbx", "gaussian", "tournament", seed + 1u));
-  }
-  parallel_for(islands, threads, [&](int i) {
-    const int size = options.population / islands + (i < options.population % islands ? 1 : 0);
-    const unsigned seed = options.seed * 7919u + 104729u * static_cast<unsigned>(i + 1);
-    populations[static_cast<std::size_t>(i)] = pagmo::population(problem, static_cast<pagmo::population::size_type>(size), seed);
-  });
-
-  auto best_of = [&](int& island, std::size_t& index) {
-    double best = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < islands; ++i) {
-      const auto& pop = populations[static_cast<std::size_t>(i)];
-      const auto b = pop.best_idx();
-      if (pop.get_f()[b][0] < best) best = pop.get_f()[b][0], island = i, index = b;
-    }
-    return best;
+  GaProblem problem;
+  problem.dimension = design.num_gains();
+  problem.bound = design.target().gain_limit;  // the box |gain| <= gain_limit
+  problem.fitness = [&design](const std::vector<double>& x) {
+    return design.evaluate(Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()))).J;
   };
+  const GaOutcome outcome = run_genetic_algorithm(problem, options);
 
   DesignResult result;
-  for (int generation = 1; generation <= options.generations; ++generation) {
-    parallel_for(islands, threads, [&](int i) {
-      populations[static_cast<std::size_t>(i)] = algorithms[static_cast<std::size_t>(i)].evolve(populations[static_cast<std::size_t>(i)]);
-    });
-    if (islands > 1 && generation % options.migration_interval == 0 && generation < options.generations) {
-      // Ring migration, synchronous: island i's best replaces island i+1's worst.
-      std::vector<pagmo::vector_double> xs, fs;
-      for (const auto& pop : populations) {
-        const auto b = pop.best_idx();
-        xs.push_back(pop.get_x()[b]);
-        fs.push_back(pop.get_f()[b]);
-      }
-      for (int i = 0; i < islands; ++i) {
-        auto& next = populations[static_cast<std::size_t>((i + 1) % islands)];
-        next.set_xf(next.worst_idx(), xs[static_cast<std::size_t>(i)], fs[static_cast<std::size_t>(i)]);
-      }
-    }
-    int island = 0;
-    std::size_t index = 0;
-    const double best = best_of(island, index);
-    result.best_by_generation.push_back(best);
-    if (options.progress) options.progress(generation, best);
-  }
-  int island = 0;
-  std::size_t index = 0;
-  best_of(island, index);
-  const auto& x = populations[static_cast<std::size_t>(island)].get_x()[index];
-  result.gains = Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+  result.gains = Eigen::Map<const Eigen::VectorXd>(outcome.best_x.data(), static_cast<Eigen::Index>(outcome.best_x.size()));
   result.terms = design.evaluate(result.gains);
-  for (const auto& pop : populations) result.evaluations += static_cast<long>(pop.get_problem().get_fevals());
+  result.evaluations = outcome.evaluations;
+  result.best_by_generation = outcome.best_by_generation;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
-#endif
 }
 
 void write_gains(const std::filesystem::path& path, const std::string& controller, const Eigen::VectorXd& kp,

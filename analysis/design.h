@@ -27,6 +27,7 @@
 
 #include "analysis/diagram_source.h"
 #include "analysis/flutter.h"
+#include "analysis/genetic_algorithm.h"
 #include "analysis/linearize.h"
 #include "analysis/parametric.h"
 
@@ -109,16 +110,6 @@ class GainDesign {
   double zero_tolerance_ = 0.0;
 };
 
-struct GaOptions {
-  unsigned seed = 1;
-  int generations = 100;
-  int population = 64;         // in total, shared among the islands
-  int islands = 2;
-  int threads = 0;             // 0: the available cores (never changes the result)
-  int migration_interval = 10; // generations between migrations
-  std::function<void(int generation, double best_j)> progress;
-};
-
 struct DesignResult {
   Eigen::VectorXd gains;
   JTerms terms;
@@ -127,9 +118,8 @@ struct DesignResult {
   std::vector<double> best_by_generation;
 };
 
-// Runs the genetic algorithm (needs pagmo2: InputError in a build without it).
+// Runs the genetic algorithm (genetic_algorithm.h: InputError when its module is missing).
 DesignResult optimize(const GainDesign& design, const GaOptions& options);
-bool genetic_algorithm_available();
 
 // Writes kp and ki into the block `controller` of a diagram file, keeping the order of its
 // keys (2-space indent).

@@ -74,7 +74,7 @@ void render_vg(const std::string& title, const std::string& x_label, const std::
                const std::vector<std::pair<std::string, double>>& markers, const fs::path& stem,
                std::vector<std::string>& written) {
   if (!plot::available()) {
-    std::cerr << "note: plotting is not available in this build (no Qt 6); tables only\n";
+    std::cerr << "note: " << plot::unavailable_reason() << "; tables only\n";
     return;
   }
   plot::Figure fig;

@@ -421,7 +421,7 @@ void compare(const CompareOptions& o) {
   if (figure.panels.empty()) {
     plot_error = "no run recorded any of the plotted signals";
   } else if (!plot::available()) {
-    plot_error = "plotting is not available in this build (it needs Qt 6 Gui and Svg)";
+    plot_error = plot::unavailable_reason();
   } else {
     try {
       for (const char* ext : {".png", ".svg"}) {

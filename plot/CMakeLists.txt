@@ -1,15 +1,18 @@
-# Plots rendered offscreen to PNG/SVG with Qt 6, optional: without Qt the library still
-# builds and its entry point reports that plotting is unavailable.
-file(GLOB AEROBLOCKS_PLOT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-if(AEROBLOCKS_PLOT_SOURCES)
-  add_library(aeroblocks_plot STATIC ${AEROBLOCKS_PLOT_SOURCES})
-  target_include_directories(aeroblocks_plot PUBLIC ${CMAKE_SOURCE_DIR})
-  # InputError / RunError and did_you_mean come from the runtime core.
-  target_link_libraries(aeroblocks_plot PUBLIC aeroblocks_runtime)
-  # Consumers (the run command) know that plot_result() exists.
-  target_compile_definitions(aeroblocks_plot PUBLIC AEROBLOCKS_HAVE_PLOT=1)
-  if(Qt6_FOUND)
-    target_link_libraries(aeroblocks_plot PRIVATE Qt6::Gui Qt6::Svg)
-    target_compile_definitions(aeroblocks_plot PUBLIC AEROBLOCKS_HAVE_QT=1)
-  endif()
+# Plots rendered offscreen to PNG/SVG. The library (figures, ticks, CSV tables, checks) needs
+# no Qt; the painting is the module aeroblocks_qt_plot, built when Qt 6 is found and opened on
+# first use (runtime/core/module.h), so that only commands that draw load Qt (~20 ms at start).
+add_library(aeroblocks_plot STATIC plot.cc axes.cc result_plot.cc)
+target_include_directories(aeroblocks_plot PUBLIC ${CMAKE_SOURCE_DIR})
+# InputError / RunError, did_you_mean and the module loader come from the runtime core.
+target_link_libraries(aeroblocks_plot PUBLIC aeroblocks_runtime)
+# Consumers (the run command) know that plot_result() exists.
+target_compile_definitions(aeroblocks_plot PUBLIC AEROBLOCKS_HAVE_PLOT=1)
+if(Qt6_FOUND)
+  add_library(aeroblocks_qt_plot MODULE qt/render_qt.cc axes.cc)
+  target_include_directories(aeroblocks_qt_plot PRIVATE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(aeroblocks_qt_plot PRIVATE Qt6::Gui Qt6::Svg)
+  set_target_properties(aeroblocks_qt_plot PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEROBLOCKS_MODULE_DIR})
+  add_dependencies(aeroblocks_plot aeroblocks_qt_plot)
+  # Tests that look at rendered images (with Qt) know the module exists.
+  target_compile_definitions(aeroblocks_plot PUBLIC AEROBLOCKS_HAVE_QT=1)
 endif()

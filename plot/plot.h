@@ -2,8 +2,9 @@
 //
 // A Figure is a column of panels that share the x axis (time, usually). Each panel has a
 // title, a y label, a legend and any number of named line series. render() picks the format
-// from the file extension. The library builds without Qt 6; render() then throws an
-// InputError saying how to get plotting.
+// from the file extension. The painting is the module aeroblocks_qt_plot (plot/qt/, opened on
+// first use: runtime/core/module.h), so that commands that draw nothing never load Qt. The
+// library builds without Qt 6; render() then throws an InputError saying how to get plotting.
 #pragma once
 
 #include <filesystem>
@@ -63,8 +64,10 @@ std::string format_tick(double value, double step);
 // The palette used for series without a colour (colour-blind safe, Okabe and Ito).
 const std::vector<std::string>& palette();
 
-// True when this build can render (it was built with Qt 6).
+// True when this build can render (the Qt module was built and opens).
 bool available();
+// Why it cannot, for users (what to install and what failed); empty when available().
+std::string unavailable_reason();
 
 // Renders to `path`: .png (raster, width x height pixels) or .svg (vector). Throws
 // InputError for an unknown extension, an empty figure, series with mismatched lengths, or
@@ -102,5 +105,11 @@ Figure figure_from_columns(const std::vector<std::string>& columns, const std::v
 // Returns false with the reason in `error` instead of throwing.
 bool plot_result(const SimulationResult& result, const std::string& title, const std::filesystem::path& out,
                  std::string* error);
+
+// The Qt module's entry point (extern "C", found by dlsym): renders a checked figure to file
+// as SVG or PNG; false with the reason in error when the file cannot be written.
+using RenderEntryPoint = bool (*)(const Figure* figure, const char* file, bool svg_format, std::string* error);
+inline constexpr const char* kRenderModule = "aeroblocks_qt_plot";
+inline constexpr const char* kRenderEntryPoint = "aeroblocks_render_figure";
 
 }  // namespace aeroblocks::plot

@@ -11,7 +11,9 @@ add_library(aeroblocks_runtime STATIC ${AEROBLOCKS_RUNTIME_SOURCES}
   ${CMAKE_CURRENT_BINARY_DIR}/generated/diagram_schema.cc)
 target_include_directories(aeroblocks_runtime PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(aeroblocks_runtime PUBLIC AEROBLOCKS_DATA_DIR="${AEROBLOCKS_DATA_DIR}")
+# Optional modules (runtime/core/module.h) are opened from here.
+target_compile_definitions(aeroblocks_runtime PRIVATE AEROBLOCKS_MODULE_DIR="${AEROBLOCKS_MODULE_DIR}")
 target_link_libraries(aeroblocks_runtime PUBLIC
-  Eigen3::Eigen nlohmann_json::nlohmann_json muparser::muparser Threads::Threads
+  Eigen3::Eigen nlohmann_json::nlohmann_json muparser::muparser Threads::Threads ${CMAKE_DL_LIBS}
   SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunlinsoldense_shared)

@@ -27,12 +27,12 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-Outcome run(const std::string& arguments) {
+Outcome run_with_environment(const std::string& environment, const std::string& arguments) {
   static int counter = 0;
   const fs::path dir = fs::temp_directory_path() / ("aeroblocks_analysis_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path out = dir / ("out" + std::to_string(counter) + ".txt"), err = dir / ("err" + std::to_string(counter++) + ".txt");
-  const std::string command = std::string("CI=1 ") + AEROBLOCKS_BINARY + " " + arguments + " >" + out.string() + " 2>" + err.string();
+  const std::string command = environment + "CI=1 " + AEROBLOCKS_BINARY + " " + arguments + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(command.c_str());
   Outcome o;
   o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -40,6 +40,8 @@ Outcome run(const std::string& arguments) {
   o.err = slurp(err);
   return o;
 }
+
+Outcome run(const std::string& arguments) { return run_with_environment("", arguments); }
 
 const std::string kDiagrams = std::string(AEROBLOCKS_SOURCE_DIR) + "/diagrams/";
 
@@ -91,6 +93,23 @@ TEST(AnalysisCli, BadInputExitsWithCodeTwoAndNamesTheProblem) {
   o = run("linearize " + kDiagrams + "bact_open_loop.json --input wing.q");
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("source block"), std::string::npos) << o.err;
+}
+
+// The genetic algorithm is an optional module (analysis/genetic_algorithm.h): without it the
+// design refuses with what to install, and the rest of the commands never needed it.
+TEST(AnalysisCli, DesignWithoutTheGeneticAlgorithmModuleSaysWhatToInstall) {
+  const std::string no_modules = "AEROBLOCKS_MODULE_DIR=" + (fs::temp_directory_path() / "aeroblocks_no_modules").string() + " ";
+  const std::string command = "design " + kDiagrams + "bact_analog_pi.json --target " + kDiagrams +
+                              "targets/bact_target.json --generations 2 --population 8 --out " +
+                              (fs::temp_directory_path() / ("aeroblocks_no_ga_" + std::to_string(::getpid()))).string();
+  auto o = run_with_environment(no_modules, command);
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("pagmo2 (Debian libpagmo-dev"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("libaeroblocks_pagmo_ga.so does not exist"), std::string::npos) << o.err;
+  o = run_with_environment(no_modules, "flutter " + kDiagrams + "bact_open_loop.json --sweep V=100:110:5 --out " +
+                                           (fs::temp_directory_path() / ("aeroblocks_no_ga_f_" + std::to_string(::getpid()))).string());
+  EXPECT_EQ(o.code, 0) << o.err;  // the tables are written; the plots are skipped with a note
+  EXPECT_NE(o.err.find("Qt"), std::string::npos) << o.err;
 }
 
 }  // namespace

@@ -20,9 +20,9 @@ struct Outcome {
   std::string err;
 };
 
-Outcome run_cli(const std::string& args) {
+Outcome run_cli(const std::string& args, const std::string& environment = "") {
   const auto err = testing::scratch_path("aeroblocks_cli_err.txt");
-  const std::string cmd = std::string(AEROBLOCKS_BINARY) + " " + args + " >/dev/null 2>" + err.string();
+  const std::string cmd = environment + AEROBLOCKS_BINARY + " " + args + " >/dev/null 2>" + err.string();
   const int status = std::system(cmd.c_str());
   std::ifstream in(err);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -85,6 +85,20 @@ TEST(Cli, FailedRunExitsOneAndKeepsTheRows) {
   EXPECT_EQ(o.code, 1) << o.err;
   EXPECT_NE(o.err.find("rows recorded so far"), std::string::npos) << o.err;
   EXPECT_GT(read_csv(csv).rows(), 50u);
+}
+
+// Plots come from an optional module (plot/plot.h): without it a run still writes its CSV,
+// then fails saying what to install.
+TEST(Cli, PlotWithoutTheQtModuleKeepsTheCsvAndSaysWhatToInstall) {
+  const auto diagram = write("cli_plot.json", kGood);
+  const auto csv = testing::scratch_path("cli_plot.csv");
+  const auto png = testing::scratch_path("cli_plot.png");
+  const auto o = run_cli("run " + diagram.string() + " --out " + csv.string() + " --plot " + png.string(),
+                         "AEROBLOCKS_MODULE_DIR=" + testing::scratch_path("no_modules").string() + " ");
+  EXPECT_EQ(o.code, 1) << o.err;
+  EXPECT_NE(o.err.find("plotting needs Qt 6 (qt6-base-dev, qt6-svg-dev"), std::string::npos) << o.err;
+  EXPECT_EQ(read_csv(csv).rows(), 3u);
+  EXPECT_FALSE(fs::exists(png));
 }
 
 TEST(Cli, ValidateAndBlocksSucceed) {

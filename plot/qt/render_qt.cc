@@ -1,7 +1,6 @@
-// Rendering with Qt 6: one painting routine for both QImage (PNG) and QSvgGenerator (SVG),
-// under the "offscreen" platform so that no display is needed.
-#ifdef AEROBLOCKS_HAVE_QT
-
+// The module aeroblocks_qt_plot: rendering with Qt 6, one painting routine for both QImage
+// (PNG) and QSvgGenerator (SVG), under the "offscreen" platform so that no display is needed.
+// The library (plot/plot.cc) has checked the figure and the file name before calling it.
 #include <QtCore/QBuffer>
 #include <QtCore/QByteArray>
 #include <QtGui/QFont>
@@ -19,11 +18,8 @@
 #include <mutex>
 
 #include "plot/plot.h"
-#include "runtime/core/errors.h"
 
 namespace aeroblocks::plot {
-
-bool available() { return true; }
 
 namespace {
 
@@ -158,23 +154,6 @@ std::vector<QPolygonF> polylines(const Series& s, const Axes& axes) {
   }
   end_line();
   return lines;
-}
-
-void check_figure(const Figure& figure, const std::string& file) {
-  if (figure.panels.empty()) throw InputError(ErrorLocation{file, "", ""}, "the figure has no panels to plot");
-  if (figure.width < 200 || figure.panel_height < 120) {
-    throw InputError(ErrorLocation{file, "", "size"},
-                     "expected a width of at least 200 and a panel height of at least 120 pixels");
-  }
-  for (const auto& panel : figure.panels) {
-    for (const auto& s : panel.series) {
-      if (s.x.size() != s.y.size()) {
-        throw InputError(ErrorLocation{file, "", s.name},
-                         "series has " + std::to_string(s.x.size()) + " x values and " +
-                             std::to_string(s.y.size()) + " y values; expected the same number");
-      }
-    }
-  }
 }
 
 // Text and line sizes follow the figure width, so that a larger figure is not a
@@ -415,34 +394,22 @@ int figure_height(const Figure& figure) {
   return static_cast<int>(std::ceil(top + figure.panels.size() * static_cast<double>(figure.panel_height) + bottom));
 }
 
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
 }  // namespace
 
-void render(const Figure& figure, const std::filesystem::path& path) {
-  const std::string file = path.string();
-  const std::string ext = lower_extension(path);
-  if (ext != ".png" && ext != ".svg") {
-    throw InputError(ErrorLocation{file, "", "extension"}, "expected a .png or .svg file name");
-  }
-  check_figure(figure, file);
+bool render_file(const Figure& figure, const std::string& file, bool svg_format, std::string* error) {
   std::lock_guard lock(render_mutex());
   ensure_gui_application();
   const int height = figure_height(figure);
   const QString qpath = QString::fromStdString(file);
-  if (ext == ".png") {
+  if (!svg_format) {
     QImage image(figure.width, height, QImage::Format_ARGB32_Premultiplied);
     image.fill(Qt::white);
     {
       QPainter painter(&image);
       paint(painter, figure, true);
     }
-    if (!image.save(qpath, "PNG")) throw RunError(file + ": cannot write the PNG file");
-    return;
+    if (!image.save(qpath, "PNG")) return *error = "cannot write the PNG file", false;
+    return true;
   }
   // SVG: rendered into memory first so that a failed write leaves no partial file.
   QByteArray bytes;
@@ -453,7 +420,7 @@ void render(const Figure& figure, const std::filesystem::path& path) {
   svg.setSize(QSize(figure.width, height));
   svg.setViewBox(QRect(0, 0, figure.width, height));
   svg.setResolution(96);
-  svg.setTitle(QString::fromStdString(figure.title.empty() ? path.stem().string() : figure.title));
+  svg.setTitle(QString::fromStdString(figure.title.empty() ? std::filesystem::path(file).stem().string() : figure.title));
   svg.setDescription(QStringLiteral("aeroblocks plot"));
   {
     QPainter painter(&svg);
@@ -462,11 +429,23 @@ void render(const Figure& figure, const std::filesystem::path& path) {
   }
   buffer.close();
   FILE* out = std::fopen(file.c_str(), "wb");
-  if (!out) throw RunError(file + ": cannot write the SVG file");
+  if (!out) return *error = "cannot write the SVG file", false;
   const bool ok = std::fwrite(bytes.constData(), 1, bytes.size(), out) == static_cast<std::size_t>(bytes.size());
-  if (std::fclose(out) != 0 || !ok) throw RunError(file + ": cannot write the SVG file");
+  if (std::fclose(out) != 0 || !ok) return *error = "cannot write the SVG file", false;
+  return true;
 }
 
 }  // namespace aeroblocks::plot
 
-#endif  // AEROBLOCKS_HAVE_QT
+extern "C" bool aeroblocks_render_figure(const aeroblocks::plot::Figure* figure, const char* file, bool svg_format,
+                                         std::string* error) {
+  // Nothing is thrown across dlopen: failures come back in error.
+  try {
+    return aeroblocks::plot::render_file(*figure, file, svg_format, error);
+  } catch (const std::exception& e) {
+    *error = e.what();
+  } catch (...) {
+    *error = "unknown exception";
+  }
+  return false;
+}
