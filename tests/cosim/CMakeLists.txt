@@ -4,9 +4,9 @@ add_executable(cosim_serve_main serve_main.cc test_blocks.cc ${CMAKE_SOURCE_DIR}
 target_link_libraries(cosim_serve_main PRIVATE aeroblocks_blocks aeroblocks_cosim CLI11::CLI11)
 
 aeroblocks_add_test(cosim_tests
-  cosim_test_support.cc test_blocks.cc allocation_counter.cc
+  cosim_test_support.cc test_blocks.cc
   protocol_test.cc remote_block_test.cc fault_test.cc diagram_test.cc
-  LIBS aeroblocks_cosim)
+  LIBS aeroblocks_cosim aeroblocks_allocation_counter)
 target_compile_definitions(cosim_tests PRIVATE COSIM_SERVE_EXE="$<TARGET_FILE:cosim_serve_main>"
   COSIM_DIAGRAMS_DIR="${CMAKE_SOURCE_DIR}/diagrams")
 add_dependencies(cosim_tests cosim_serve_main)

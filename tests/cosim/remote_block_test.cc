@@ -11,14 +11,7 @@
 
 #include "runtime/core/errors.h"
 #include "tests/cosim/cosim_test_support.h"
-
-// Heap allocations in the process (allocation_counter.cc replaces operator new).
-namespace aeroblocks::cosim::testing {
-extern std::atomic<bool> g_counting;
-extern std::atomic<long> g_allocations;
-}  // namespace aeroblocks::cosim::testing
-using aeroblocks::cosim::testing::g_allocations;
-using aeroblocks::cosim::testing::g_counting;
+#include "tests/support/allocation_counter.h"  // counts every thread's allocations
 
 namespace aeroblocks::cosim {
 namespace {
@@ -277,14 +270,12 @@ TEST(CosimRemote, StepsAreAllocationFree) {
   StandaloneBlock proxied(*remote);
   remote->initialize();
   run_hits(proxied, 5, 0.01, false);  // warm up (Asio caches its handler memory)
-  g_allocations = 0;
-  g_counting = true;
+  aeroblocks::testing::start_counting_allocations();
   for (int k = 5; k < 505; ++k) {
     proxied.evaluate_outputs(k * 0.01, false);
     proxied.discrete_update(k * 0.01);
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);  // neither the client nor the server thread allocated
+  EXPECT_EQ(aeroblocks::testing::stop_counting_allocations(), 0);  // neither the client nor the server thread allocated
   remote->finish();
 }
 
