@@ -23,6 +23,7 @@
 #include "editor-cli/describe.h"
 #include "editor-cli/diagram_edit.h"
 #include "editor-cli/dot.h"
+#include "editor-cli/progress.h"
 #include "runtime/core/errors.h"
 #include "runtime/core/registry.h"
 #include "runtime/graph/compiler.h"
@@ -165,6 +166,9 @@ void run_sweep(const SweepArgs& args) {
   std::mutex print;
   std::size_t done = 0;
   const auto started = std::chrono::steady_clock::now();
+  // On a terminal a bar counts the points and only failures get a line; in logs every point
+  // gets its line.
+  ProgressBar bar("sweep " + fs::path(args.file).filename().string());
   auto worker = [&] {
     for (std::size_t i = next++; i < points.size(); i = next++) {
       SweepPoint& p = points[i];
@@ -180,13 +184,22 @@ void run_sweep(const SweepArgs& args) {
       }
       std::lock_guard lock(print);
       ++done;
-      std::cerr << "[" << done << "/" << points.size() << "] " << p.label << ": "
-                << (p.error.empty() ? "ok" : "failed: " + p.error) << "\n";
+      const std::string line = "[" + std::to_string(done) + "/" + std::to_string(points.size()) + "] " + p.label + ": " +
+                               (p.error.empty() ? "ok" : "failed: " + p.error);
+      if (!bar.enabled()) {
+        std::cerr << line << "\n";
+        continue;
+      }
+      if (!p.error.empty()) bar.print_line(line);
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      bar.update(static_cast<double>(done) / static_cast<double>(points.size()),
+                 std::to_string(done) + "/" + std::to_string(points.size()) + " points, " + short_number(elapsed) + " s");
     }
   };
   std::vector<std::thread> threads;
   for (unsigned t = 0; t < jobs; ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
+  bar.done();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   // Summary: one row per point; per recorded signal its final value and largest magnitude.

@@ -30,6 +30,12 @@ void ProgressBar::done() {
   }
 }
 
+void ProgressBar::print_line(const std::string& line) {
+  done();
+  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fflush(stderr);
+}
+
 std::string simulation_progress_text(double t, double stop, std::chrono::steady_clock::time_point started) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   char text[128];

@@ -13,6 +13,10 @@ class ProgressBar {
   // fraction in [0, 1]; detail is printed after the bar ("t = 3.2 / 10 s, x40 real time").
   void update(double fraction, const std::string& detail);
   void done();
+  // Whether the bar is drawn (an interactive terminal, not CI).
+  bool enabled() const { return enabled_; }
+  // Prints a whole line above the bar (the bar is redrawn by the next update).
+  void print_line(const std::string& line);
 
  private:
   std::string label_;
