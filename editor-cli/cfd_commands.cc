@@ -1,10 +1,8 @@
 // `aeroblocks cfd steady` and `aeroblocks cfd pitch`: the Euler solver on its own.
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -18,9 +16,7 @@
 namespace aeroblocks::cli {
 namespace {
 
-// The same rule as the rest of the command line (interactive_terminal() in main.cc), kept
-// local so that these commands can be linked into tests without main.cc.
-bool progress_wanted() { return isatty(1) && std::getenv("CI") == nullptr; }
+bool progress_wanted() { return interactive_terminal(); }
 
 struct CommonOptions {
   std::string airfoil = "naca0012";

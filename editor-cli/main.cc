@@ -1,22 +1,10 @@
 // aeroblocks: build, inspect, run and analyse block diagrams.
 // Exit codes: 0 success, 2 bad input (diagram, parameter, command line), 1 a failed run.
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
-
-#include <unistd.h>
 
 #include "editor-cli/commands.h"
 #include "runtime/core/errors.h"
-
-namespace aeroblocks::cli {
-
-bool interactive_terminal() {
-  const char* ci = std::getenv("CI");
-  return isatty(STDOUT_FILENO) && isatty(STDERR_FILENO) && (ci == nullptr || *ci == '\0');
-}
-
-}  // namespace aeroblocks::cli
 
 int main(int argc, char** argv) {
   using namespace aeroblocks;

@@ -1,10 +1,18 @@
 #include "editor-cli/progress.h"
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 
 #include "editor-cli/commands.h"
 
 namespace aeroblocks::cli {
+
+bool interactive_terminal() {
+  const char* ci = std::getenv("CI");
+  return isatty(STDOUT_FILENO) && isatty(STDERR_FILENO) && (ci == nullptr || *ci == '\0');
+}
 
 ProgressBar::ProgressBar(std::string label) : label_(std::move(label)), enabled_(interactive_terminal()) {}
 

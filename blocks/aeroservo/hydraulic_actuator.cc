@@ -10,14 +10,15 @@ BlockSchema HydraulicActuator::schema() {
   s.summary = "flap servo wa^2 p / ((s+p)(s^2 + 2 za wa s + wa^2)) with hard stops at +/-delta_max";
   s.description =
       "States [x1, d, v]: valve stage x1' = p (delta_cmd - x1) (optionally limited to "
-      "|x1'| <= rate_max), position loop d' = v, v' = wa^2 (x1 - d) - 2 za wa v. The flap rests "
-      "on a hard stop at +/-delta_max: when the servo position d reaches the stop (zero crossing "
-      "g = d -/+ delta_max, located by root finding) the output becomes delta = +/-delta_max, "
-      "delta' = 0, delta'' = 0 until d comes back inside (second crossing); the servo's linear "
-      "state keeps evolving meanwhile, so the flap leaves the stop when the servo pulls it back, "
-      "about one servo lag after the command returns inside the limit. The impact impulse on the "
-      "structure (flap inertia times the velocity jump) is neglected. Unsaturated, the outputs "
-      "are exactly (d, d', d''). Sign: delta positive trailing-edge down (rad).";
+      "|x1'| <= rate_max), position loop d' = v, v' = wa^2 (x1 - d) - 2 za wa v. Hard stops at "
+      "+/-delta_max: when the piston d reaches a stop (zero crossing g = d -/+ delta_max, located "
+      "by root finding) the impact is inelastic: d is set on the stop and v to 0 (a state jump). "
+      "If the valve stage still pushes outward (x1 beyond the stop) the piston stays there, "
+      "d' = v' = 0, until x1 comes back inside the stop (a second crossing, where the force "
+      "wa^2 (x1 - d) reverses), then leaves it from rest; otherwise it leaves at once. So the "
+      "flap follows the command back as soon as the servo does, with no stored overtravel. The "
+      "impact impulse on the structure (flap inertia times the velocity jump) is neglected. "
+      "Sign: delta positive trailing-edge down (rad).";
   auto ref = [](const char* n) { return std::string("/actuator/") + n + "/value"; };
   s.params = {
       number_param("wa", "natural frequency of the position loop", "rad/s") | above(0.0) |
@@ -64,13 +65,16 @@ double HydraulicActuator::valve_rate(const BlockContext& ctx) const {
 
 // At initialization and at hits (not while integrating): a mode follows the state only when
 // the state is clearly on one side; at the limit itself the mode chosen at the located
-// crossing stands, so a crossing is never re-detected at the instant it was handled.
+// crossing stands, so a crossing is never re-detected at the instant it was handled. (A
+// state beyond a stop, e.g. an initial state, reads as resting on it.)
 void HydraulicActuator::update_modes_from_state(const BlockContext& ctx) const {
-  const double d = ctx.x[1];
+  const double x1 = ctx.x[0], d = ctx.x[1];
   int& position = ctx.mode[0];
   if (d > delta_max_ + tolerance_) position = kUpper;
   else if (d < -delta_max_ - tolerance_) position = kLower;
   else if (std::abs(d) < delta_max_ - tolerance_) position = kLinear;
+  else if (position == kUpper && x1 < delta_max_ - tolerance_) position = kLinear;    // released
+  else if (position == kLower && x1 > -delta_max_ + tolerance_) position = kLinear;
   if (ctx.nmode > 1) {
     const double r = valve_rate(ctx), tol = 1e-12 * rate_max_;
     int& rate = ctx.mode[1];
@@ -102,13 +106,21 @@ void HydraulicActuator::derivatives(const BlockContext& ctx, std::span<double> x
     else if (ctx.mode[1] == kLower) valve = -rate_max_;
   }
   xdot[0] = valve;
+  if (ctx.mode[0] != kLinear) {  // resting on a stop
+    xdot[1] = 0.0;
+    xdot[2] = 0.0;
+    return;
+  }
   xdot[1] = ctx.x[2];
   xdot[2] = wa_ * wa_ * (ctx.x[0] - ctx.x[1]) - 2.0 * za_ * wa_ * ctx.x[2];
 }
 
+// Moving: g0, g1 = the piston reaching the upper, lower stop. Resting on a stop: that
+// stop's function becomes the valve stage coming back inside it (the release).
 void HydraulicActuator::zero_crossings(const BlockContext& ctx, std::span<double> g) const {
-  g[0] = ctx.x[1] - delta_max_;
-  g[1] = ctx.x[1] + delta_max_;
+  const int position = ctx.mode[0];
+  g[0] = (position == kUpper ? ctx.x[0] : ctx.x[1]) - delta_max_;
+  g[1] = (position == kLower ? ctx.x[0] : ctx.x[1]) + delta_max_;
   if (ctx.nmode > 1) {
     const double r = valve_rate(ctx);
     g[2] = r - rate_max_;
@@ -117,8 +129,8 @@ void HydraulicActuator::zero_crossings(const BlockContext& ctx, std::span<double
 }
 
 namespace {
-// One limited quantity with surfaces g_upper = z - max and g_lower = z + max.
-int next_mode(int mode, int dir_upper, int dir_lower) {
+// The rate limit: surfaces g_upper = r - max and g_lower = r + max.
+int next_rate_mode(int mode, int dir_upper, int dir_lower) {
   if (dir_upper > 0) return HydraulicActuator::kUpper;   // rose through +max
   if (dir_lower < 0) return HydraulicActuator::kLower;   // fell through -max
   if (dir_upper < 0 && mode == HydraulicActuator::kUpper) return HydraulicActuator::kLinear;
@@ -129,8 +141,29 @@ int next_mode(int mode, int dir_upper, int dir_lower) {
 
 void HydraulicActuator::on_zero_crossing(const BlockContext& ctx, std::span<const int> directions,
                                          std::span<int> modes) const {
-  modes[0] = next_mode(modes[0], directions[0], directions[1]);
-  if (modes.size() > 1) modes[1] = next_mode(modes[1], directions[2], directions[3]);
+  const double x1 = ctx.x[0];
+  int& position = modes[0];
+  if (position == kLinear) {
+    // An impact: the piston rests on the stop only while the valve stage pushes it there.
+    if (directions[0] > 0 && x1 > delta_max_) position = kUpper;
+    else if (directions[1] < 0 && x1 < -delta_max_) position = kLower;
+  } else if ((position == kUpper && directions[0] < 0) || (position == kLower && directions[1] > 0)) {
+    position = kLinear;  // released: the servo force now points inward
+  }
+  if (modes.size() > 1) modes[1] = next_rate_mode(modes[1], directions[2], directions[3]);
+}
+
+void HydraulicActuator::jump_continuous_state(const BlockContext& ctx, std::span<const int> directions,
+                                              std::span<double> x) const {
+  if (ctx.mode[0] != kLinear) return;  // a release starts from rest on the stop: no jump
+  // Inelastic impact: on the stop, at rest.
+  if (directions[0] > 0) {
+    x[1] = delta_max_;
+    x[2] = 0.0;
+  } else if (directions[1] < 0) {
+    x[1] = -delta_max_;
+    x[2] = 0.0;
+  }
 }
 
 AEROBLOCKS_REGISTER_BLOCK(HydraulicActuator);

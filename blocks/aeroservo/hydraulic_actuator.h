@@ -1,7 +1,8 @@
 // aeroservo.hydraulic_actuator: third-order flap servo
 //   delta / delta_cmd = wa^2 p / ((s + p)(s^2 + 2 za wa s + wa^2))
-// with hard stops at +/- delta_max (located by zero crossing) and an optional rate limit of
-// its first-order (valve) stage. Outputs flap = (delta, delta', delta'').
+// with inelastic hard stops at +/- delta_max (located by zero crossing; the piston rests on a
+// stop while the valve stage pushes it there) and an optional rate limit of its first-order
+// (valve) stage. Outputs flap = (delta, delta', delta'').
 #pragma once
 
 #include "runtime/core/registry.h"
@@ -18,6 +19,8 @@ class HydraulicActuator final : public Block {
   void zero_crossings(const BlockContext& ctx, std::span<double> g) const override;
   void on_zero_crossing(const BlockContext& ctx, std::span<const int> directions,
                         std::span<int> modes) const override;
+  void jump_continuous_state(const BlockContext& ctx, std::span<const int> directions,
+                             std::span<double> x) const override;
   bool is_linear_time_invariant() const override { return true; }
 
   // Mode values of mode 0 (position) and mode 1 (rate, when rate_max > 0).

@@ -22,6 +22,9 @@
 //                     located by root finding.
 //   on_zero_crossing() at a located event: directions[i] is +1 (g rose through 0), -1 (fell)
 //                     or 0 (no crossing); the block switches its modes.
+//   jump_continuous_state() at the same event, from the same state: the block may write a
+//                     new value of its continuous state into x (x holds the current value;
+//                     an inelastic stop sets a velocity to zero). The solver restarts from it.
 #pragma once
 
 #include <cstdint>
@@ -96,6 +99,8 @@ class Block {
   virtual void zero_crossings(const BlockContext& ctx, std::span<double> g) const {}
   virtual void on_zero_crossing(const BlockContext& ctx, std::span<const int> directions,
                                 std::span<int> modes) const {}
+  virtual void jump_continuous_state(const BlockContext& ctx, std::span<const int> directions,
+                                     std::span<double> x) const {}
 
   // --- Life cycle ---
   // After widths are resolved: a block with kInheritWidth inputs sizes its outputs and

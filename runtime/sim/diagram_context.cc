@@ -10,6 +10,7 @@ DiagramContext::DiagramContext(CompiledDiagram& diagram) : diagram_(diagram) {
   x.assign(diagram.nx, 0.0);
   xd.assign(diagram.nxd, 0.0);
   xd_next.assign(diagram.nxd, 0.0);
+  x_jump_.assign(diagram.nx, 0.0);
   modes.assign(diagram.nmode, 0);
   int widest = 1;
   for (const auto& cb : diagram.blocks)
@@ -99,15 +100,21 @@ void DiagramContext::zero_crossings(double t, const double* x_all, double* g) {
   }
 }
 
-void DiagramContext::on_zero_crossings(double t, const double* x_all, const int* directions) {
+void DiagramContext::on_zero_crossings(double t, const int* directions) {
+  std::copy(x.begin(), x.end(), x_jump_.begin());
   for (std::size_t b = 0; b < diagram_.blocks.size(); ++b) {
     const auto& cb = diagram_.blocks[b];
     if (cb.nzc == 0) continue;
     const int* dirs = directions + cb.zc_offset;
     if (std::none_of(dirs, dirs + cb.nzc, [](int d) { return d != 0; })) continue;
-    cb.block->on_zero_crossing(context(static_cast<int>(b), t, x_all, false), std::span<const int>(dirs, cb.nzc),
-                               std::span<int>(modes.data() + cb.mode_offset, cb.nmode));
+    // Both read the state at the event (x); jumps go to a separate buffer, modes are the
+    // block's own.
+    const BlockContext ctx = context(static_cast<int>(b), t, x.data(), false);
+    const std::span<const int> crossed(dirs, cb.nzc);
+    if (cb.nx > 0) cb.block->jump_continuous_state(ctx, crossed, std::span<double>(x_jump_.data() + cb.x_offset, cb.nx));
+    cb.block->on_zero_crossing(ctx, crossed, std::span<int>(modes.data() + cb.mode_offset, cb.nmode));
   }
+  std::copy(x_jump_.begin(), x_jump_.end(), x.begin());
 }
 
 void DiagramContext::discrete_update(double t, std::uint64_t mask) {

@@ -27,7 +27,11 @@ class DiagramContext {
   void outputs_at_hit(double t, const double* x, std::uint64_t due);
   void derivatives(double t, const double* x, double* xdot);
   void zero_crossings(double t, const double* x, double* g);
-  void on_zero_crossings(double t, const double* x, const int* directions);
+  // At a located event at t (directions per crossing function, 0: none): every block with a
+  // crossing switches its modes (on_zero_crossing) and may jump its continuous state
+  // (jump_continuous_state), both from the state at t; the jumps are then applied together,
+  // so the order of the blocks cannot matter. Updates `x` and `modes` in place.
+  void on_zero_crossings(double t, const int* directions);
   // Every due block computes its next state from the current one; then all are applied.
   void discrete_update(double t, std::uint64_t due);
 
@@ -66,6 +70,7 @@ class DiagramContext {
   std::vector<int> d2c_signals_;     // (offset, width) pairs of discrete outputs feeding the continuous part
   std::vector<int> d2c_block_;
   std::vector<double> d2c_snapshot_;
+  std::vector<double> x_jump_;  // continuous state after an event's jumps
 };
 
 }  // namespace aeroblocks

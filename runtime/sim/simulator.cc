@@ -227,7 +227,8 @@ void Simulator::handle_event() {
   ++stats_.events;
   integrator_->root_directions(directions_.data());
   context_.outputs_continuous(t_, context_.x.data());
-  context_.on_zero_crossings(t_, context_.x.data(), directions_.data());
+  context_.on_zero_crossings(t_, directions_.data());  // modes and state jumps
+  std::copy(context_.x.begin(), context_.x.end(), x_work_.begin());
   integrator_->reset(t_, x_work_.data());
   context_.outputs_continuous(t_, context_.x.data());
 }

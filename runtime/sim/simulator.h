@@ -12,8 +12,9 @@
 //     while t < stop:
 //       t_hit <- min(next sample hit after t, stop)      // integer ticks: offset + k*period
 //       integrate x' = f(t, x, u) from t to t_hit with modes frozen; on the way
-//         - at each zero crossing t_z: switch modes (on_zero_crossing), restart the solver,
-//           and (when recording every step) record(t_z)
+//         - at each zero crossing t_z: switch modes (on_zero_crossing) and jump states
+//           (jump_continuous_state), both from the state at t_z and applied together;
+//           restart the solver from the new state; (when recording every step) record(t_z)
 //         - at each recording instant t_r < t_hit: record(t_r), from dense output (no restart)
 //       t <- t_hit
 //       if t is a sample hit: do_hit(t)

@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "runtime/graph/compiler.h"
+#include "runtime/graph/diagram_spec.h"
 #include "runtime/sim/simulator.h"
 #include "tests/aeroservo/bact_model.h"
 
@@ -56,9 +58,21 @@ std::pair<int, double> best_lag(const std::vector<double>& x, const std::vector<
   return best;
 }
 
-double first_time_at_stop(const DiagramRun& r) {
-  for (std::size_t i = 0; i < r.t.size(); ++i)
-    if (std::abs(r.delta[i]) >= kDeltaMax * (1 - 1e-12)) return r.t[i];
+// The first instant the flap touches a stop. The stop is inelastic: when the valve stage is
+// inside the stop at the impact the flap leaves it at once, between two recorded instants of
+// the shipped 1 ms grid. So the first `stop` seconds are run again recording every solver
+// step and event, where the located impact shows as a row with |delta| = delta_max exactly.
+double first_contact_with_stop(const std::string& name, double stop) {
+  auto doc = read_json_file(std::string(AEROBLOCKS_SOURCE_DIR) + "/diagrams/" + name);
+  doc.erase("output");
+  doc["time"]["stop"] = stop;
+  auto d = compile_diagram(parse_diagram(doc, name));
+  Simulator sim(*d);
+  const auto r = sim.run();
+  if (!r.ok) throw std::runtime_error(name + ": " + r.error);
+  const int column = r.column("delta");
+  for (std::size_t i = 0; i < r.rows(); ++i)
+    if (std::abs(r.at(i, column)) == kDeltaMax) return r.at(i, 0);
   return INFINITY;
 }
 
@@ -101,25 +115,25 @@ void expect_converges(const DiagramRun& r, double final_energy_fraction) {
     EXPECT_LT(peak, previous) << "energy over [" << second << ", " << second + 2 << ") s";
     previous = peak;
   }
-  // The flap rests on its stops early, and never beyond them.
+  // The flap never goes beyond its stops.
   double worst = 0;
   for (double d : r.delta) worst = std::max(worst, std::abs(d));
-  EXPECT_NEAR(worst, kDeltaMax, 1e-12);
+  EXPECT_LE(worst, kDeltaMax);
 }
 
 TEST(BactDiagrams, AnalogLoopConvergesWithTheFlapSaturatingFirst) {
   const DiagramRun& r = run("bact_analog_pi.json");
   expect_converges(r, 1e-5);
-  const double t_sat = first_time_at_stop(r);
+  const double t_sat = first_contact_with_stop("bact_analog_pi.json", 0.2);
   RecordProperty("analog_first_saturation_s", std::to_string(t_sat));
   EXPECT_LT(t_sat, 0.05);
-  EXPECT_GT(r.result.stats.events, 2);  // stops located by zero crossing
+  EXPECT_GE(r.result.stats.events, 1);  // the stop located by zero crossing
 }
 
 TEST(BactDiagrams, DigitalLoopConvergesWithTheFlapSaturatingFirst) {
   const DiagramRun& r = run("bact_digital_pi.json");
   expect_converges(r, 1e-3);
-  const double t_sat = first_time_at_stop(r);
+  const double t_sat = first_contact_with_stop("bact_digital_pi.json", 0.3);
   RecordProperty("digital_first_saturation_s", std::to_string(t_sat));
   EXPECT_LT(t_sat, 0.1);
   EXPECT_EQ(r.result.stats.sample_hits, 2001);  // 200 Hz over 10 s, both ends

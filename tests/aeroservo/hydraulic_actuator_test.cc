@@ -109,34 +109,76 @@ TEST(HydraulicActuator, SaturationInstantAndHardStop) {
   EXPECT_NEAR(0.5 * (a + b), t_star, 1e-9);
   EXPECT_LT(t_star, 0.02);  // the stop is hit within the first instants (~11 ms)
 
+  // The impact is inelastic: the piston is put on the stop at rest and stays there while
+  // the valve stage pushes outward.
+  ASSERT_GT(h.x()[0], dmax);
   h.on_zero_crossing({+1, 0});
   EXPECT_EQ(h.modes()[0], 1);
+  EXPECT_EQ(h.x()[1], dmax);
+  EXPECT_EQ(h.x()[2], 0.0);
   auto flap = h.output(0, true);
   EXPECT_EQ(flap[0], dmax);
   EXPECT_EQ(flap[1], 0.0);
   EXPECT_EQ(flap[2], 0.0);
   h.integrate(0.05, 500);  // the command stays beyond the stop: the flap rests on it
+  EXPECT_EQ(h.x()[1], dmax);  // no overtravel is stored
+  EXPECT_EQ(h.x()[2], 0.0);
   EXPECT_GT(h.zero_crossings()[0], 0.0);
   EXPECT_EQ(h.output(0, true)[0], dmax);
+  // Command back to 0: the valve stage decays, x1 = x1(0) exp(-p t), and the piston leaves
+  // the stop when x1 passes it (the servo force reverses), after ln(x1(0)/dmax)/p.
+  const double p = bact("/actuator/p/value");
+  const double release = std::log(h.x()[0] / dmax) / p;
   h.set_input(0, {0.0});
   double released = 0.0;
+  const double fine = 1e-6;
   while (h.zero_crossings()[0] > 0.0) {
-    h.integrate(dt, 1);
-    released += dt;
+    h.integrate(fine, 1);
+    released += fine;
     ASSERT_LT(released, 0.1) << "never left the stop";
   }
+  EXPECT_NEAR(released, release, 2 * fine);
+  EXPECT_LT(release, 0.004);  // 2.8 ms: a fraction of the servo lag, and nothing stored
   h.on_zero_crossing({-1, 0});
   EXPECT_EQ(h.modes()[0], 0);
   flap = h.output(0, true);
+  EXPECT_EQ(flap[0], dmax);
+  EXPECT_EQ(flap[1], 0.0);
+  EXPECT_LT(flap[2], 0.0);  // from rest, accelerating away from the stop
+  h.integrate(0.002, 200);
+  flap = h.output(0, true);
   EXPECT_LT(flap[0], dmax);
-  EXPECT_LT(flap[1], 0.0);  // moving away from the stop
-  EXPECT_LT(released, 0.03);  // about one servo lag
+  EXPECT_LT(flap[1], 0.0);
 
   // The lower stop is symmetric, and modes follow the state at a hit.
   BlockHarness low("aeroservo.hydraulic_actuator", {{"reference", "bact"}});
   low.x() = {-0.4, -0.3, 0.0};
   EXPECT_EQ(low.output(0)[0], -dmax);
   EXPECT_EQ(low.modes()[0], -1);
+}
+
+// A command just inside the stop: the servo's overshoot reaches the stop with the valve stage
+// inside it, so the piston stops dead (velocity 0) and leaves at once.
+TEST(HydraulicActuator, OvershootIntoTheStopBouncesOffInelastically) {
+  const double dmax = bact("/actuator/delta_max/value");
+  BlockHarness h("aeroservo.hydraulic_actuator", {{"reference", "bact"}});
+  h.set_input(0, {0.99 * dmax});
+  h.output(0);
+  double t = 0.0;
+  while (h.zero_crossings()[0] < 0.0) {
+    h.integrate(1e-5, 1);
+    t += 1e-5;
+    ASSERT_LT(t, 0.1) << "the overshoot never reached the stop";
+  }
+  ASSERT_LT(h.x()[0], dmax);
+  h.on_zero_crossing({+1, 0});
+  EXPECT_EQ(h.modes()[0], 0);  // not resting: the valve stage is inside the stop
+  EXPECT_EQ(h.x()[1], dmax);
+  EXPECT_EQ(h.x()[2], 0.0);
+  EXPECT_LT(h.output(0, true)[2], 0.0);
+  h.integrate(0.001, 100);
+  EXPECT_LT(h.x()[1], dmax);
+  EXPECT_LT(h.x()[2], 0.0);
 }
 
 // Rate limit: the valve stage ramps at rate_max while p |cmd - x1| > rate_max.

@@ -317,13 +317,18 @@ TEST(CompareCli, BactDigitalAgainstAnalogLoop) {
     ASSERT_NE(run->at("t_energy_5pct_s"), "never");
     EXPECT_GT(number(run->at("t_energy_5pct_s")), 0.0);
     EXPECT_LT(number(run->at("t_energy_5pct_s")), 10.0);
-    // theta(0) = 2 deg is the largest pitch or close to it; the flap stays at its 12 deg stop
-    // (within the 1e-6 rad of the saturation test).
+    // theta(0) = 2 deg is the largest pitch or close to it; the flap reaches its 12 deg stop
+    // and never goes beyond it.
     EXPECT_GE(number(run->at("peak_abs_theta_deg")), 2.0 - 1e-6);
     EXPECT_LT(number(run->at("peak_abs_theta_deg")), 5.0);
-    EXPECT_LE(number(run->at("peak_abs_flap_deg")), 12.0 + 1e-6 * 180 / kPi);
-    EXPECT_NE(run->at("saturation_time_s"), "never");
+    EXPECT_LE(number(run->at("peak_abs_flap_deg")), 0.20944 * 180 / kPi + 1e-6);  // delta_max of bact.json, as printed
+    EXPECT_GT(number(run->at("peak_abs_flap_deg")), 11.99);
   }
+  // The digital flap rests on the stop (the valve stage pushes it there); the analog one
+  // touches it once at 17.5 ms and leaves at once (inelastic stop, valve stage inside),
+  // between two recorded instants.
+  EXPECT_NE(d.at("saturation_time_s"), "never");
+  EXPECT_EQ(a.at("saturation_time_s"), "never");
 
   const double delay = number(d.at("delay_s"));
   const auto ca = zero_crossings(read_csv(dir / "bact_analog_pi.csv"), "theta", 1.0);

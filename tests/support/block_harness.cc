@@ -61,7 +61,12 @@ std::vector<double> BlockHarness::zero_crossings() {
 }
 
 void BlockHarness::on_zero_crossing(const std::vector<int>& directions) {
+  // As the simulator does at an event: the jump and the modes both from the state at the
+  // event, the jump applied after.
+  std::vector<double> jumped = x();
+  block_->jump_continuous_state(context(false), directions, jumped);
   block_->on_zero_crossing(context(false), directions, modes());
+  x() = jumped;
 }
 
 void BlockHarness::step_discrete() {

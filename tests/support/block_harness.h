@@ -41,6 +41,7 @@ class BlockHarness {
   std::vector<double> output(const std::string& port, bool integrating = false);
   std::vector<double> derivatives();
   std::vector<double> zero_crossings();
+  // A located event: jump_continuous_state and on_zero_crossing from the current state.
   void on_zero_crossing(const std::vector<int>& directions);
   // Computes the next discrete state, applies it and commits (as the simulator does at a hit),
   // returning the outputs of every port as computed before the update.
