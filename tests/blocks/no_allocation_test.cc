@@ -3,10 +3,12 @@
 // operator new and Eigen both end in) to count calls while a block is evaluated.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <set>
 
+#include "runtime/sim/standalone_block.h"
 #include "tests/blocks/block_test_util.h"
 
 namespace {
@@ -54,57 +56,27 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept
 namespace aeroblocks {
 namespace {
 
-// Flat arrays for one block, laid out as the simulator does, and every evaluation method
-// called on them with the allocation counter on.
+// Every evaluation method of one block called on a StandaloneBlock's flat buffers (the
+// co-simulation server's), with the allocation counter on.
 long allocations_during_evaluation(Block& block) {
-  std::vector<std::vector<double>> u;
-  std::vector<const double*> u_ptr;
-  std::vector<int> u_width;
-  for (const auto& in : block.inputs()) {
-    u.emplace_back(in.width, 0.3);
-    u_width.push_back(in.width);
-  }
-  for (auto& v : u) u_ptr.push_back(v.data());
-  std::vector<std::vector<double>> y;
-  std::vector<double*> y_ptr;
-  std::vector<int> y_width;
-  for (const auto& out : block.outputs_decl()) {
-    y.emplace_back(out.width, 0.0);
-    y_width.push_back(out.width);
-  }
-  for (auto& v : y) y_ptr.push_back(v.data());
-  std::vector<double> x(block.num_continuous_states()), xdot(x.size());
-  std::vector<double> xd(block.num_discrete_states()), xd_next(xd.size());
-  std::vector<int> modes(block.num_modes());
-  block.initial_state(x, xd, modes);
+  StandaloneBlock state(block);
+  std::fill(state.packed_inputs().begin(), state.packed_inputs().end(), 0.3);
+  std::vector<double> xdot(state.continuous_state().size()), jumped(xdot.size());
   std::vector<double> g(block.num_zero_crossings());
   std::vector<int> directions(g.size(), 1);
 
-  BlockContext ctx;
-  ctx.t = 0.7;
-  ctx.u = u_ptr.data();
-  ctx.u_width = u_width.data();
-  ctx.x = x.data();
-  ctx.nx = static_cast<int>(x.size());
-  ctx.xd = xd.data();
-  ctx.nxd = static_cast<int>(xd.size());
-  ctx.mode = modes.data();
-  ctx.nmode = static_cast<int>(modes.size());
-  const BlockOutputs outs{y_ptr.data(), y_width.data()};
-
   g_allocations = 0;
   g_counting = true;
+  double t = 0.7;
   for (int pass = 0; pass < 3; ++pass) {
-    ctx.integrating = false;
-    block.outputs(ctx, outs);
-    block.discrete_update(ctx, xd_next);
-    block.commit_discrete_update();
-    ctx.integrating = true;
-    block.outputs(ctx, outs);
-    block.derivatives(ctx, xdot);
-    block.zero_crossings(ctx, g);
-    block.on_zero_crossing(ctx, directions, modes);
-    ctx.t += 0.45;
+    state.evaluate_outputs(t, false);
+    state.discrete_update(t);  // next-state buffer, applied, committed
+    state.evaluate_outputs(t, true);
+    block.derivatives(state.context(t, true), xdot);
+    block.zero_crossings(state.context(t, true), g);
+    block.jump_continuous_state(state.context(t, false), directions, jumped);
+    block.on_zero_crossing(state.context(t, false), directions, state.modes());
+    t += 0.45;
   }
   g_counting = false;
   return g_allocations.load();
