@@ -65,16 +65,23 @@ double HydraulicActuator::valve_rate(const BlockContext& ctx) const {
 
 // At initialization and at hits (not while integrating): a mode follows the state only when
 // the state is clearly on one side; at the limit itself the mode chosen at the located
-// crossing stands, so a crossing is never re-detected at the instant it was handled. (A
-// state beyond a stop, e.g. an initial state, reads as resting on it.)
+// crossing stands, so a crossing is never re-detected at the instant it was handled. Resting
+// on a stop ends only by the release condition (the valve stage back inside), never by the
+// piston's position, which a solver may move by round-off while it rests (the exact stepper's
+// matrix exponential does, by 1e-11). A piston found beyond a stop, e.g. an initial state,
+// reads as resting on it.
 void HydraulicActuator::update_modes_from_state(const BlockContext& ctx) const {
   const double x1 = ctx.x[0], d = ctx.x[1];
   int& position = ctx.mode[0];
-  if (d > delta_max_ + tolerance_) position = kUpper;
-  else if (d < -delta_max_ - tolerance_) position = kLower;
-  else if (std::abs(d) < delta_max_ - tolerance_) position = kLinear;
-  else if (position == kUpper && x1 < delta_max_ - tolerance_) position = kLinear;    // released
-  else if (position == kLower && x1 > -delta_max_ + tolerance_) position = kLinear;
+  if (position == kUpper) {
+    if (x1 < delta_max_ - tolerance_) position = kLinear;
+  } else if (position == kLower) {
+    if (x1 > -delta_max_ + tolerance_) position = kLinear;
+  } else if (d > delta_max_ + tolerance_) {
+    position = kUpper;
+  } else if (d < -delta_max_ - tolerance_) {
+    position = kLower;
+  }
   if (ctx.nmode > 1) {
     const double r = valve_rate(ctx), tol = 1e-12 * rate_max_;
     int& rate = ctx.mode[1];

@@ -194,5 +194,32 @@ TEST(BactDiagrams, NoisyAccelerometersAreReproducible) {
   EXPECT_GT(worst, 0.0);
 }
 
+// The shipped diagrams run with `auto`, which picks the exact LTI stepper (the blocks are
+// piecewise LTI): a second method, CVODE at rtol 1e-8, gives the same trajectories and the same
+// located events.
+class BactSolvers : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BactSolvers, ExactStepperAndCvodeAgree) {
+  const DiagramRun& exact = run(GetParam());
+  ASSERT_EQ(exact.result.stats.method, "exact-lti");
+  const auto cvode = simulate_file(std::string(AEROBLOCKS_SOURCE_DIR) + "/diagrams/" + GetParam(),
+                                   {{"solver.method", "\"cvode-bdf\""}});
+  ASSERT_TRUE(cvode.ok) << cvode.error;
+  ASSERT_EQ(cvode.rows(), exact.result.rows());
+  EXPECT_EQ(cvode.stats.events, exact.result.stats.events);
+  const auto theta = cvode.series("theta"), delta = cvode.series("delta");
+  double worst_theta = 0, worst_delta = 0;
+  for (std::size_t i = 0; i < theta.size(); ++i) {
+    worst_theta = std::max(worst_theta, std::abs(theta[i] - exact.theta[i]));
+    worst_delta = std::max(worst_delta, std::abs(delta[i] - exact.delta[i]));
+  }
+  EXPECT_LT(worst_theta, 2e-6) << "rad";
+  EXPECT_LT(worst_delta, 1e-5) << "rad";
+}
+
+INSTANTIATE_TEST_SUITE_P(Diagrams, BactSolvers,
+                         ::testing::Values("bact_open_loop.json", "bact_analog_pi.json", "bact_digital_pi.json"),
+                         [](const auto& info) { return info.param.substr(0, info.param.find('.')); });
+
 }  // namespace
 }  // namespace aeroblocks

@@ -125,6 +125,12 @@ TEST(HydraulicActuator, SaturationInstantAndHardStop) {
   EXPECT_EQ(h.x()[2], 0.0);
   EXPECT_GT(h.zero_crossings()[0], 0.0);
   EXPECT_EQ(h.output(0, true)[0], dmax);
+  // Round-off in a solver may move the resting piston a hair (the exact stepper's matrix
+  // exponential moved it by 1e-11): at a hit it still rests, as long as the valve pushes.
+  h.x()[1] = dmax - 1e-11;
+  EXPECT_EQ(h.output(0, false)[0], dmax);
+  EXPECT_EQ(h.modes()[0], 1);
+  h.x()[1] = dmax;
   // Command back to 0: the valve stage decays, x1 = x1(0) exp(-p t), and the piston leaves
   // the stop when x1 passes it (the servo force reverses), after ln(x1(0)/dmax)/p.
   const double p = bact("/actuator/p/value");

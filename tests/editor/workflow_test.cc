@@ -244,7 +244,7 @@ TEST_F(Workflow, TheDocumentedOpenLoopExampleEqualsTheShippedDiagram) {
   const std::string f = path("wing.json");
   const std::vector<std::vector<std::string>> script = {
       {"new", f, "--name", "bact_open_loop"},
-      {"set", f, "time.stop=10", "solver.method=cvode-bdf", "solver.rtol=1e-8", "solver.atol=1e-10", "solver.max_step=0.01",
+      {"set", f, "time.stop=10", "solver.method=auto", "solver.rtol=1e-8", "solver.atol=1e-10", "solver.max_step=0.01",
        "output.period=0.001"},
       {"param", f, "V_F=108.66"},
       {"param", f, "V_factor=1.05"},
