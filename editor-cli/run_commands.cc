@@ -60,7 +60,8 @@ void run_diagram(const RunOptions& o) {
     std::cout << "wrote " << out.string() << " (" << result.rows() << " rows, " << result.columns.size() - 1
               << " signals)\n";
     std::cout << "simulated " << diagram->spec.time.start << " .. " << sim.time() << " s in " << s.wall_seconds
-              << " s: " << s.method << ", " << s.solver_steps << " steps, " << s.sample_hits << " sample hits ("
+              << " s: " << s.method << ", " << s.solver_steps << " steps, " << s.rhs_evaluations
+              << " right-hand sides, " << s.sample_hits << " sample hits ("
               << s.critical_hits << " restarts), " << s.events << " zero crossings\n";
   }
   if (!o.plot.empty()) {

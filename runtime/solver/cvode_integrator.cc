@@ -56,14 +56,13 @@ void CvodeIntegrator::reset(double t, const double* x) {
   if (!cvode_) {
     set_up_solver(t);
   } else {
-    // Carry the last step size over the restart: the solution is smooth on both sides of
-    // an input jump, so the old scale is a far better first guess than CVODE's estimate.
-    sunrealtype last = 0.0;
-    CVodeGetLastStep(cvode_, &last);
+    // CVODE estimates the first step after the restart itself. Carrying the last step over
+    // was tried: the step that lands on a hit is usually a sliver, and even the last free
+    // step cost 7% more steps and 25% more right-hand sides on the Xcos digital diagram
+    // (docs/performance.md).
     accumulate_counters();  // CVodeReInit zeroes them
     const int flag = CVodeReInit(cvode_, t, y_);
     if (flag != CV_SUCCESS) fail("CVodeReInit", flag, t);
-    if (last > 0) CVodeSetInitStep(cvode_, last);
     ++resets_;
   }
   internal_time_ = t;
