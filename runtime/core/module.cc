@@ -6,14 +6,23 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <vector>
 
 namespace aeroblocks {
 
 namespace {
 
-std::filesystem::path module_dir() {
-  if (const char* dir = std::getenv("AEROBLOCKS_MODULE_DIR"); dir != nullptr && *dir != '\0') return dir;
-  return AEROBLOCKS_MODULE_DIR;
+// Where lib<name>.so may be: AEROBLOCKS_MODULE_DIR if set; else modules/ beside the running
+// executable (build/aeroblocks -> build/modules, wherever the build folder was moved), then
+// the folder the build put them in (for the test executables in build/tests/...).
+std::vector<std::filesystem::path> module_dirs() {
+  if (const char* dir = std::getenv("AEROBLOCKS_MODULE_DIR"); dir != nullptr && *dir != '\0') return {dir};
+  std::vector<std::filesystem::path> dirs;
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back(exe.parent_path() / "modules");
+  if (dirs.empty() || dirs.front() != std::filesystem::path(AEROBLOCKS_MODULE_DIR)) dirs.emplace_back(AEROBLOCKS_MODULE_DIR);
+  return dirs;
 }
 
 }  // namespace
@@ -24,11 +33,18 @@ void* find_module_symbol(const std::string& name, const char* symbol, std::strin
   std::lock_guard lock(mutex);
   auto it = handles.find(name);
   if (it == handles.end()) {
-    const auto path = module_dir() / ("lib" + name + ".so");
     void* handle = nullptr;
     std::string error;
+    const std::string file = "lib" + name + ".so";
+    std::filesystem::path path;
+    std::string searched;
+    for (const auto& dir : module_dirs()) {
+      path = dir / file;
+      if (std::filesystem::exists(path)) break;
+      searched += (searched.empty() ? "" : ", ") + dir.string();
+    }
     if (!std::filesystem::exists(path)) {
-      error = "module " + path.string() + " does not exist";
+      error = "module " + file + " is not in " + searched;
     } else {
       // RTLD_LOCAL: the module's libraries (Qt, pagmo) do not leak into the global namespace.
       handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);

@@ -4,8 +4,8 @@
 // initializers alone cost about 60 ms per process start, Qt's about 20 ms, against a few ms
 // for a whole small simulation).
 //
-// A module is lib<name>.so in AEROBLOCKS_MODULE_DIR (environment variable) if set, else in the
-// build's module folder (build/modules). It exports extern "C" entry points; the types they
+// A module is lib<name>.so in AEROBLOCKS_MODULE_DIR (environment variable) if set, else in
+// modules/ beside the running executable, else in the build's module folder (build/modules). It exports extern "C" entry points; the types they
 // pass are this project's C++ types, so a module must come from the same build.
 #pragma once
 

@@ -105,7 +105,7 @@ TEST(AnalysisCli, DesignWithoutTheGeneticAlgorithmModuleSaysWhatToInstall) {
   auto o = run_with_environment(no_modules, command);
   EXPECT_EQ(o.code, 2) << o.err;
   EXPECT_NE(o.err.find("pagmo2 (Debian libpagmo-dev"), std::string::npos) << o.err;
-  EXPECT_NE(o.err.find("libaeroblocks_pagmo_ga.so does not exist"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("libaeroblocks_pagmo_ga.so is not in"), std::string::npos) << o.err;
   o = run_with_environment(no_modules, "flutter " + kDiagrams + "bact_open_loop.json --sweep V=100:110:5 --out " +
                                            (fs::temp_directory_path() / ("aeroblocks_no_ga_f_" + std::to_string(::getpid()))).string());
   EXPECT_EQ(o.code, 0) << o.err;  // the tables are written; the plots are skipped with a note
