@@ -26,7 +26,8 @@ struct RunOptions {
   std::string out;
   double stop = 0.0;
   bool stop_given = false;
-  std::string plot;
+  std::string plot;   // explicit --plot: a failure to plot fails the run
+  bool no_plot = false;
   bool quiet = false;
 };
 
@@ -64,14 +65,26 @@ void run_diagram(const RunOptions& o) {
               << " right-hand sides, " << s.sample_hits << " sample hits ("
               << s.critical_hits << " restarts), " << s.events << " zero crossings\n";
   }
-  if (!o.plot.empty()) {
-#ifdef AEROBLOCKS_HAVE_PLOT
+  // Results come out as a CSV and a plot: by default the plot goes beside the CSV, and a
+  // build or machine that cannot plot only gets a note; an explicit --plot must succeed.
+  const bool explicit_plot = !o.plot.empty();
+  if (explicit_plot || !o.no_plot) {
+    const fs::path png = explicit_plot ? fs::path(o.plot) : fs::path(out).replace_extension(".png");
     std::string error;
-    if (!plot::plot_result(result, diagram->spec.name, o.plot, &error)) throw RunError("plot: " + error);
-    if (!o.quiet) std::cout << "wrote " << o.plot << "\n";
+#ifdef AEROBLOCKS_HAVE_PLOT
+    const bool plotted = result.rows() > 0 && plot::plot_result(result, diagram->spec.name, png, &error);
+    if (result.rows() == 0) error = "nothing was recorded";
 #else
-    throw RunError("plotting is not available in this build");
+    const bool plotted = false;
+    error = "plotting is not available in this build";
 #endif
+    if (plotted) {
+      if (!o.quiet) std::cout << "wrote " << png.string() << "\n";
+    } else if (explicit_plot && result.ok) {
+      throw RunError("plot: " + error);
+    } else if (explicit_plot || !o.quiet) {  // a failed run reports its own error below
+      std::cerr << "note: no plot (" << error << "; --no-plot skips it)\n";
+    }
   }
   if (!result.ok) throw RunError(result.error + " (the " + std::to_string(result.rows()) + " rows recorded so far are in " + out.string() + ")");
 }
@@ -106,7 +119,9 @@ void add_run_commands(CLI::App& app) {
   run->add_option("--out", options->out, "CSV file (default out/<diagram>.csv)");
   run->add_option("--stop", options->stop, "stop time in seconds (overrides time.stop)")
       ->each([options](const std::string&) { options->stop_given = true; });
-  run->add_option("--plot", options->plot, "also plot the recorded signals to this PNG or SVG file");
+  auto* plot_option = run->add_option("--plot", options->plot,
+                                      "plot the recorded signals to this PNG or SVG file (default: beside the CSV, as .png)");
+  run->add_flag("--no-plot", options->no_plot, "write the CSV only")->excludes(plot_option);
   run->add_flag("--quiet", options->quiet, "print nothing but errors");
   run->callback([options] { run_diagram(*options); });
 

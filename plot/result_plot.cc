@@ -1,4 +1,6 @@
 // Plotting a simulation result: which columns share a panel.
+#include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "plot/plot.h"
@@ -34,14 +36,43 @@ Figure figure_from_columns(const std::vector<std::string>& columns, const std::v
       groups.push_back({c});
     }
   }
-  // Many scalar signals: up to four per panel, so that the figure stays readable.
+  // Many signals: panels of up to four, and only signals of about the same size share one
+  // (largest magnitudes within a factor of 5), so that none is drawn flat against another
+  // (an energy in J beside angles in rad). Signals that are zero throughout go together.
   if (groups.size() > 8) {
-    std::vector<std::vector<std::size_t>> merged;
+    auto magnitude = [&](const std::vector<std::size_t>& g) {
+      double m = 0.0;
+      for (std::size_t c : g)
+        for (double v : values[c])
+          if (std::isfinite(v)) m = std::max(m, std::abs(v));
+      return m;
+    };
+    struct Merged {
+      std::vector<std::size_t> columns;
+      double lo, hi;
+    };
+    std::vector<Merged> merged;
     for (const auto& g : groups) {
-      if (merged.empty() || merged.back().size() + g.size() > 4) merged.emplace_back();
-      merged.back().insert(merged.back().end(), g.begin(), g.end());
+      const double m = magnitude(g);
+      Merged* home = nullptr;
+      for (auto& panel : merged) {
+        if (panel.columns.size() + g.size() > 4) continue;
+        const double lo = std::min(panel.lo, m), hi = std::max(panel.hi, m);
+        if ((hi == 0.0) || (lo > 0.0 && hi <= 5.0 * lo)) {
+          home = &panel;
+          break;
+        }
+      }
+      if (home == nullptr) {
+        merged.push_back({{}, m, m});
+        home = &merged.back();
+      }
+      home->columns.insert(home->columns.end(), g.begin(), g.end());
+      home->lo = std::min(home->lo, m);
+      home->hi = std::max(home->hi, m);
     }
-    groups = merged;
+    groups.clear();
+    for (auto& panel : merged) groups.push_back(std::move(panel.columns));
   }
   Figure figure;
   figure.title = title;
