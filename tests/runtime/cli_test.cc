@@ -101,6 +101,31 @@ TEST(Cli, PlotWithoutTheQtModuleKeepsTheCsvAndSaysWhatToInstall) {
   EXPECT_FALSE(fs::exists(png));
 }
 
+// By default a run writes its plot beside the CSV; a machine that cannot plot gets a note and
+// still exits 0; --no-plot writes the CSV alone.
+TEST(Cli, RunWritesAPlotBesideTheCsvUnlessToldNot) {
+  const auto diagram = write("cli_default_plot.json", kGood);
+  const auto csv = testing::scratch_path("cli_default_plot.csv");
+  const auto png = testing::scratch_path("cli_default_plot.png");
+  fs::remove(png);
+  auto o = run_cli("run " + diagram.string() + " --out " + csv.string());
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(fs::exists(png) != (o.err.find("note: no plot") != std::string::npos)) << o.err;
+  fs::remove(png);
+  o = run_cli("run " + diagram.string() + " --out " + csv.string(),
+              "AEROBLOCKS_MODULE_DIR=" + testing::scratch_path("no_modules").string() + " ");
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.err.find("note: no plot ("), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("plotting needs Qt 6"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(png));
+  EXPECT_EQ(read_csv(csv).rows(), 3u);
+  o = run_cli("run " + diagram.string() + " --out " + csv.string() + " --no-plot");
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(o.err.find("plot"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(png));
+  EXPECT_EQ(run_cli("run " + diagram.string() + " --no-plot --plot x.png").code, 2);  // one or the other
+}
+
 TEST(Cli, ValidateAndBlocksSucceed) {
   const auto diagram = write("cli_validate.json", kGood);
   EXPECT_EQ(run_cli("validate " + diagram.string()).code, 0);
