@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -11,6 +12,7 @@
 
 #include "cfd/cases.h"
 #include "editor-cli/commands.h"
+#include "editor-cli/plot_output.h"
 #include "runtime/core/errors.h"
 
 namespace aeroblocks::cli {
@@ -83,8 +85,51 @@ std::string format_shocks(const std::vector<double>& xs) {
   return out.str();
 }
 
+// -C_p against x/c (the aerodynamicists' way up: suction up), upper and lower surfaces apart.
+plot::Figure cp_figure(const std::vector<cfd::SurfacePoint>& surface, const CommonOptions& o, double alpha) {
+  plot::Series upper{"upper surface", {}, {}, ""}, lower{"lower surface", {}, {}, ""};
+  for (const auto& p : surface) {
+    auto& side = p.y >= 0.0 ? upper : lower;
+    side.x.push_back(p.x);
+    side.y.push_back(-p.cp);
+  }
+  plot::Figure f;
+  char title[160];
+  std::snprintf(title, sizeof title, "%s, M %g, alpha %g deg: surface pressure", o.airfoil.c_str(), o.mach, alpha);
+  f.title = title;
+  f.x_label = "x/c";
+  f.panels.push_back({"", "-C_p", {upper, lower}, {}, {}});
+  return f;
+}
+
+// C_L and C_M against alpha over every cycle (the loops), the last cycle drawn apart.
+plot::Figure pitch_figure(const std::vector<cfd::PitchSample>& samples, const cfd::PitchCaseSpec& spec) {
+  const std::size_t per = static_cast<std::size_t>(spec.steps_per_cycle);
+  const std::size_t last = samples.size() > per ? samples.size() - per - 1 : 0;
+  plot::Series cl_all{"all cycles", {}, {}, "#9a9a9a"}, cl_last{"last cycle", {}, {}, ""};
+  plot::Series cm_all{"all cycles", {}, {}, "#9a9a9a"}, cm_last{"last cycle", {}, {}, ""};
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const auto& s = samples[k];
+    cl_all.x.push_back(s.alpha_deg), cl_all.y.push_back(s.cl);
+    cm_all.x.push_back(s.alpha_deg), cm_all.y.push_back(s.cm);
+    if (k >= last) {
+      cl_last.x.push_back(s.alpha_deg), cl_last.y.push_back(s.cl);
+      cm_last.x.push_back(s.alpha_deg), cm_last.y.push_back(s.cm);
+    }
+  }
+  plot::Figure f;
+  char title[160];
+  std::snprintf(title, sizeof title, "forced pitch: M %g, alpha = %g + %g sin(omega t) deg, k %g", spec.mach,
+                spec.alpha_mean_deg, spec.amplitude_deg, spec.reduced_frequency);
+  f.title = title;
+  f.x_label = "alpha [deg]";
+  f.panels.push_back({"lift", "C_L", {cl_all, cl_last}, {}, {}});
+  f.panels.push_back({"moment about the pivot", "C_M", {cm_all, cm_last}, {}, {}});
+  return f;
+}
+
 void run_steady(const CommonOptions& o, double alpha, double x_moment, int iterations, double drop,
-                const std::string& cp_file, const std::string& vtk_file) {
+                const std::string& cp_file, const std::string& vtk_file, bool no_plot) {
   check_flow(o);
   if (!(x_moment >= 0.0 && x_moment <= 1.0))
     throw InputError(ErrorLocation{"", "", "--moment-axis"}, "expected a chord fraction in [0, 1]");
@@ -124,30 +169,40 @@ void run_steady(const CommonOptions& o, double alpha, double x_moment, int itera
   std::printf("shocks      upper x/c %s; lower x/c %s\n", format_shocks(shocks.upper).c_str(),
               format_shocks(shocks.lower).c_str());
   std::printf("time        %.2f s on %d threads\n", seconds, solver.threads());
+  // Results come out as a CSV and a plot: the surface C_p (default out/cfd_steady_cp.csv) and
+  // -C_p against x/c beside it, upper and lower surfaces.
+  const std::string cp_path = cp_file.empty() ? "out/cfd_steady_cp.csv" : cp_file;
   try {
-    if (!cp_file.empty()) {
-      solver.write_cp_csv(cp_file);
-      std::printf("C_p         %s\n", cp_file.c_str());
-    }
+    const auto parent = std::filesystem::path(cp_path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    solver.write_cp_csv(cp_path);
+    std::printf("C_p         %s\n", cp_path.c_str());
     if (!vtk_file.empty()) {
       solver.write_vtk(vtk_file);
       std::printf("field       %s\n", vtk_file.c_str());
     }
-  } catch (const std::runtime_error& e) {
-    throw InputError(ErrorLocation{"", "", cp_file.empty() ? "--vtk" : "--cp"}, e.what());
+  } catch (const std::exception& e) {
+    throw InputError(ErrorLocation{"", "", std::filesystem::exists(cp_path) ? "--vtk" : "--cp"}, e.what());
+  }
+  std::fflush(stdout);
+  if (!no_plot) {
+    const auto surface = solver.surface_cp();
+    write_plot([&] { return cp_figure(surface, o, alpha); }, std::filesystem::path(cp_path).replace_extension(".png"),
+               false, false);
   }
 }
 
-void run_pitch(const CommonOptions& o, const cfd::PitchCaseSpec& spec, const std::string& out_file) {
+void run_pitch(const CommonOptions& o, const cfd::PitchCaseSpec& spec, const std::string& out_arg, bool no_plot) {
+  const std::string out_file = out_arg.empty() ? "out/cfd_pitch.csv" : out_arg;
   check_flow(o);
   if (!(spec.reduced_frequency > 0.0)) throw InputError(ErrorLocation{"", "", "--k"}, "expected k > 0");
   if (spec.steps_per_cycle < 4) throw InputError(ErrorLocation{"", "", "--steps-per-cycle"}, "expected 4 or more");
   if (spec.cycles < 1) throw InputError(ErrorLocation{"", "", "--cycles"}, "expected 1 or more");
-  std::ofstream out;
-  if (!out_file.empty()) {
-    out.open(out_file);
-    if (!out) throw InputError(ErrorLocation{"", "", "--out"}, "cannot write " + out_file);
-  }
+  const auto parent = std::filesystem::path(out_file).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  std::ofstream out(out_file);
+  if (!out) throw InputError(ErrorLocation{"", "", "--out"}, "cannot write " + out_file);
   const bool progress = progress_wanted();
   cfd::PitchCaseResult r;
   try {
@@ -182,13 +237,18 @@ void run_pitch(const CommonOptions& o, const cfd::PitchCaseSpec& spec, const std
   std::printf("last cycle  C_L %.4f to %.4f (amplitude %.4f); C_M %.4f to %.4f (amplitude %.4f)\n", cl_min, cl_max,
               0.5 * (cl_max - cl_min), cm_min, cm_max, 0.5 * (cm_max - cm_min));
   std::printf("time        %.1f s\n", r.seconds);
-  if (out) {
-    out << "t,cycle,alpha_deg,CL,CM,subiterations,residual_drop\n";
-    out.precision(10);
-    for (const auto& s : r.samples)
-      out << s.t << ',' << s.cycle << ',' << s.alpha_deg << ',' << s.cl << ',' << s.cm << ',' << s.subiterations << ','
-          << s.residual_drop << '\n';
-    std::printf("history     %s\n", out_file.c_str());
+  out << "t,cycle,alpha_deg,CL,CM,subiterations,residual_drop\n";
+  out.precision(10);
+  for (const auto& s : r.samples)
+    out << s.t << ',' << s.cycle << ',' << s.alpha_deg << ',' << s.cl << ',' << s.cm << ',' << s.subiterations << ','
+        << s.residual_drop << '\n';
+  out.close();
+  if (!out) throw RunError("cannot write " + out_file);
+  std::printf("history     %s\n", out_file.c_str());
+  std::fflush(stdout);
+  if (!no_plot) {
+    write_plot([&] { return pitch_figure(r.samples, spec); }, std::filesystem::path(out_file).replace_extension(".png"),
+               false, false);
   }
 }
 
@@ -211,9 +271,11 @@ void add_cfd_commands(CLI::App& app) {
   steady->add_option("--moment-axis", *x_moment, "C_M reference point, x/c")->capture_default_str();
   steady->add_option("--iterations", *iterations, "maximum multigrid cycles")->capture_default_str();
   steady->add_option("--drop", *drop, "residual drop to converge to")->capture_default_str();
-  steady->add_option("--cp", *cp, "surface C_p CSV file (x_over_c, y_over_c, Cp)");
+  auto steady_no_plot = std::make_shared<bool>(false);
+  steady->add_option("--cp", *cp, "surface C_p CSV file (x_over_c, y_over_c, Cp; default out/cfd_steady_cp.csv, its plot beside it)");
   steady->add_option("--vtk", *vtk, "VTK file of the flow field");
-  steady->callback([=] { run_steady(*common_steady, *alpha, *x_moment, *iterations, *drop, *cp, *vtk); });
+  steady->add_flag("--no-plot", *steady_no_plot, "write the C_p CSV only");
+  steady->callback([=] { run_steady(*common_steady, *alpha, *x_moment, *iterations, *drop, *cp, *vtk, *steady_no_plot); });
 
   auto common_pitch = std::make_shared<CommonOptions>();
   auto spec = std::make_shared<cfd::PitchCaseSpec>();
@@ -229,10 +291,12 @@ void add_cfd_commands(CLI::App& app) {
   pitch->add_option("--subiterations", spec->step.max_subiterations, "maximum pseudo-time cycles per step")
       ->capture_default_str();
   pitch->add_option("--drop", spec->step.subiteration_drop, "pseudo-time residual drop per step")->capture_default_str();
-  pitch->add_option("--out", *out, "CSV of t, cycle, alpha_deg, CL, CM per step");
+  auto pitch_no_plot = std::make_shared<bool>(false);
+  pitch->add_option("--out", *out, "CSV of t, cycle, alpha_deg, CL, CM per step (default out/cfd_pitch.csv, its plot beside it)");
+  pitch->add_flag("--no-plot", *pitch_no_plot, "write the CSV only");
   pitch->callback([=] {
     spec->mach = common_pitch->mach;
-    run_pitch(*common_pitch, *spec, *out);
+    run_pitch(*common_pitch, *spec, *out, *pitch_no_plot);
   });
 }
 

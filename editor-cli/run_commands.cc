@@ -4,15 +4,13 @@
 #include <memory>
 
 #include "editor-cli/commands.h"
+#include "editor-cli/plot_output.h"
 #include "editor-cli/progress.h"
 #include "runtime/core/errors.h"
 #include "runtime/core/registry.h"
 #include "runtime/graph/compiler.h"
 #include "runtime/sim/simulator.h"
 
-#ifdef AEROBLOCKS_HAVE_PLOT
-#include "plot/plot.h"
-#endif
 
 namespace aeroblocks::cli {
 
@@ -65,26 +63,12 @@ void run_diagram(const RunOptions& o) {
               << " right-hand sides, " << s.sample_hits << " sample hits ("
               << s.critical_hits << " restarts), " << s.events << " zero crossings\n";
   }
-  // Results come out as a CSV and a plot: by default the plot goes beside the CSV, and a
-  // build or machine that cannot plot only gets a note; an explicit --plot must succeed.
-  const bool explicit_plot = !o.plot.empty();
-  if (explicit_plot || !o.no_plot) {
-    const fs::path png = explicit_plot ? fs::path(o.plot) : fs::path(out).replace_extension(".png");
-    std::string error;
-#ifdef AEROBLOCKS_HAVE_PLOT
-    const bool plotted = result.rows() > 0 && plot::plot_result(result, diagram->spec.name, png, &error);
-    if (result.rows() == 0) error = "nothing was recorded";
-#else
-    const bool plotted = false;
-    error = "plotting is not available in this build";
-#endif
-    if (plotted) {
-      if (!o.quiet) std::cout << "wrote " << png.string() << "\n";
-    } else if (explicit_plot && result.ok) {
-      throw RunError("plot: " + error);
-    } else if (explicit_plot || !o.quiet) {  // a failed run reports its own error below
-      std::cerr << "note: no plot (" << error << "; --no-plot skips it)\n";
-    }
+  // Results come out as a CSV and a plot: by default the plot goes beside the CSV. A failed
+  // run still gets the plot of what it recorded, and reports its own error below.
+  if (!o.plot.empty() || !o.no_plot) {
+    const fs::path png = !o.plot.empty() ? fs::path(o.plot) : fs::path(out).replace_extension(".png");
+    write_plot([&] { return plot::figure_from_result(result, diagram->spec.name); }, png,
+               !o.plot.empty() && result.ok, o.quiet);
   }
   if (!result.ok) throw RunError(result.error + " (the " + std::to_string(result.rows()) + " rows recorded so far are in " + out.string() + ")");
 }

@@ -89,13 +89,17 @@ Figure figure_from_columns(const std::vector<std::string>& columns, const std::v
   return figure;
 }
 
+Figure figure_from_result(const SimulationResult& result, const std::string& title) {
+  std::vector<std::vector<double>> values(result.columns.size());
+  for (std::size_t r = 0; r < result.rows(); ++r)
+    for (std::size_t c = 0; c < result.columns.size(); ++c) values[c].push_back(result.at(r, c));
+  return figure_from_columns(result.columns, values, title);
+}
+
 bool plot_result(const SimulationResult& result, const std::string& title, const std::filesystem::path& out,
                  std::string* error) {
   try {
-    std::vector<std::vector<double>> values(result.columns.size());
-    for (std::size_t r = 0; r < result.rows(); ++r)
-      for (std::size_t c = 0; c < result.columns.size(); ++c) values[c].push_back(result.at(r, c));
-    render(figure_from_columns(result.columns, values, title), out);
+    render(figure_from_result(result, title), out);
     return true;
   } catch (const std::exception& e) {
     if (error) *error = e.what();

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "editor-cli/commands.h"
+#include "plot/plot.h"
 #include "runtime/core/errors.h"
 #include "tests/support/scratch.h"
 
@@ -59,6 +60,11 @@ TEST(CfdCommands, SteadyPrintsCoefficientsAndWritesCp) {
   std::ifstream v(vtk);
   std::getline(v, header);
   EXPECT_EQ(header, "# vtk DataFile Version 3.0");
+  // Results come out as a CSV and a plot: -C_p against x/c beside the CSV.
+  const auto png = std::filesystem::path(cp).replace_extension(".png");
+  EXPECT_EQ(std::filesystem::exists(png), plot::available());
+  if (plot::available()) EXPECT_NE(out.find("wrote " + png.string()), std::string::npos) << out;
+  std::filesystem::remove(png);
   std::filesystem::remove(cp);
   std::filesystem::remove(vtk);
 }
@@ -75,6 +81,15 @@ TEST(CfdCommands, PitchWritesTheHistory) {
   int rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 9);  // the initial state and 8 steps
+  const auto png = std::filesystem::path(csv).replace_extension(".png");  // the C_L and C_M loops
+  EXPECT_EQ(std::filesystem::exists(png), plot::available());
+  std::filesystem::remove(png);
+  std::filesystem::remove(csv);
+  // --no-plot: the CSV alone.
+  run({"cfd", "pitch", "--mach", "0.5", "--mean", "0", "--amplitude", "1", "--k", "0.1", "--grid", "32x8",
+       "--steps-per-cycle", "8", "--cycles", "1", "--out", csv.string(), "--no-plot"});
+  EXPECT_TRUE(std::filesystem::exists(csv));
+  EXPECT_FALSE(std::filesystem::exists(png));
   std::filesystem::remove(csv);
 }
 
