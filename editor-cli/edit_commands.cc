@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -23,6 +24,7 @@
 #include "editor-cli/describe.h"
 #include "editor-cli/diagram_edit.h"
 #include "editor-cli/dot.h"
+#include "editor-cli/plot_output.h"
 #include "editor-cli/progress.h"
 #include "runtime/core/errors.h"
 #include "runtime/core/registry.h"
@@ -126,7 +128,30 @@ struct SweepArgs {
   int jobs = 0;
   double stop = 0;
   bool stop_given = false;
+  bool no_plot = false;
 };
+
+// The summary's plot for a one-parameter sweep: each signal's largest magnitude and final
+// value against the parameter, one panel per signal that is not zero throughout (only points
+// that ran).
+plot::Figure sweep_figure(const std::string& axis, const std::vector<double>& values, const std::vector<std::string>& signals,
+                          const std::vector<std::vector<double>>& max_abs, const std::vector<std::vector<double>>& final,
+                          const std::string& title) {
+  plot::Figure f;
+  f.title = title;
+  f.x_label = axis;
+  for (std::size_t k = 0; k < signals.size(); ++k) {
+    // A signal that is zero at every point says nothing: left out.
+    if (std::all_of(max_abs[k].begin(), max_abs[k].end(), [](double m) { return m == 0.0; })) continue;
+    plot::Panel panel;
+    panel.title = signals[k];
+    panel.series.push_back({"largest magnitude", values, max_abs[k], ""});
+    panel.series.push_back({"final value", values, final[k], ""});
+    f.panels.push_back(std::move(panel));
+  }
+  if (f.panels.size() > 4) f.panel_height = 260;
+  return f;
+}
 
 void run_sweep(const SweepArgs& args) {
   namespace fs = std::filesystem;
@@ -263,6 +288,31 @@ void run_sweep(const SweepArgs& args) {
   for (const auto& p : points) failed += !p.error.empty();
   std::cout << "wrote " << points.size() << " CSV files and " << summary.string() << " (" << jobs << " threads, "
             << short_number(wall) << " s)\n";
+  // And a plot of the summary, for a sweep of one numeric parameter.
+  if (!args.no_plot && axes.size() == 1 && !signals.empty()) {
+    std::vector<double> values;
+    std::vector<std::vector<double>> max_abs(signals.size()), final(signals.size());
+    bool numeric = true;
+    for (const auto& p : points) {
+      if (!p.error.empty() || p.result.rows() == 0) continue;
+      char* end = nullptr;
+      const std::string& text = p.overrides[common.size()].value;
+      const double v = std::strtod(text.c_str(), &end);
+      if (end == text.c_str() || *end != '\0') numeric = false;
+      values.push_back(v);
+      for (std::size_t k = 0; k < signals.size(); ++k) {
+        const int c = p.result.column(signals[k]);
+        double m = 0;
+        for (std::size_t r = 0; c >= 0 && r < p.result.rows(); ++r) m = std::max(m, std::abs(p.result.at(r, c)));
+        max_abs[k].push_back(c >= 0 ? m : NAN);
+        final[k].push_back(c >= 0 ? p.result.at(p.result.rows() - 1, c) : NAN);
+      }
+    }
+    if (numeric && !values.empty()) {
+      write_plot([&] { return sweep_figure(axes[0].name, values, signals, max_abs, final, stem + " sweep"); },
+                 dir / "summary.png", false, false);
+    }
+  }
   if (failed) {
     const bool all_input = std::all_of(points.begin(), points.end(), [](const SweepPoint& p) { return p.error.empty() || p.input_error; });
     const std::string message = std::to_string(failed) + " of " + std::to_string(points.size()) +
@@ -525,6 +575,7 @@ void add_edit_commands(CLI::App& app) {
     sub->add_option("--out", args->out_dir, "directory for the CSV files (default out/<diagram>_sweep)");
     sub->add_option("--jobs,-j", args->jobs, "threads (default: one per core)");
     sub->add_option("--stop", args->stop, "stop time in seconds")->each([args](const std::string&) { args->stop_given = true; });
+    sub->add_flag("--no-plot", args->no_plot, "write the CSV files only (default: also summary.png for one parameter)");
     sub->callback([args] { run_sweep(*args); });
   }
   {

@@ -18,7 +18,8 @@ set(editor_sources
   ${EDITOR_CLI_DIR}/describe.cc
   ${EDITOR_CLI_DIR}/dot.cc
   ${EDITOR_CLI_DIR}/edit_commands.cc
-  ${EDITOR_CLI_DIR}/progress.cc)
+  ${EDITOR_CLI_DIR}/progress.cc
+  ${EDITOR_CLI_DIR}/plot_output.cc)
 set(editor_test_libs CLI11::CLI11)
 if(TARGET aeroblocks_plot)
   list(APPEND editor_test_libs aeroblocks_plot)

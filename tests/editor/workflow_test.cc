@@ -72,6 +72,17 @@ TEST_F(Workflow, SweepRunsEveryPointAndWritesASummary) {
   EXPECT_NE(summary.find("\n3,4,yes,11,"), std::string::npos) << summary;
   EXPECT_NE(r.out.find("x_final"), std::string::npos);
 
+  // Two parameters: no summary plot (it is drawn against one). One parameter: summary.png,
+  // the ramp's largest value a * k against a, unless --no-plot.
+  EXPECT_FALSE(files.count("summary.png"));
+  const std::string one = path("sweep_one");
+  run_cli({"sweep", f, "--set", "a=1:3:1", "--out", one});
+  EXPECT_EQ(fs::exists(fs::path(one) / "summary.png"), plot::available());
+  const std::string none = path("sweep_none");
+  run_cli({"sweep", f, "--set", "a=1:3:1", "--out", none, "--no-plot"});
+  EXPECT_TRUE(fs::exists(fs::path(none) / "summary.csv"));
+  EXPECT_FALSE(fs::exists(fs::path(none) / "summary.png"));
+
   const std::string before = slurp(f);
   EXPECT_THROW(run_cli({"sweep", f, "--set", "a=1:3:0"}), InputError);
   EXPECT_THROW(run_cli({"sweep", f, "--set", "b=1:3:1"}), InputError);  // no such parameter
