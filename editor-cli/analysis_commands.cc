@@ -14,9 +14,7 @@
 #include "editor-cli/progress.h"
 #include "runtime/core/errors.h"
 
-#ifdef AEROBLOCKS_HAVE_PLOT
 #include "plot/plot.h"
-#endif
 
 namespace aeroblocks::cli {
 
@@ -62,7 +60,6 @@ std::string number(double v, int digits = 6) {
   return b;
 }
 
-#ifdef AEROBLOCKS_HAVE_PLOT
 // V-g and V-omega panels; `curves` are (name, x, g, f) per mode.
 struct Curve {
   std::string name;
@@ -99,7 +96,6 @@ void render_vg(const std::string& title, const std::string& x_label, const std::
     written.push_back(path.string());
   }
 }
-#endif
 
 // ---------------------------------------------------------------- linearize
 struct LinearizeCli {
@@ -166,7 +162,6 @@ void run_flutter(const FlutterCli& o) {
   r.write_tables(dir);
   std::vector<std::string> written = {(dir / "v_g.csv").string(), (dir / "v_omega.csv").string(),
                                       (dir / "eigenvalues.csv").string(), (dir / "flutter.json").string()};
-#ifdef AEROBLOCKS_HAVE_PLOT
   std::vector<Curve> curves;
   for (int m : r.reported) {
     if (!r.modes[m].oscillatory) continue;  // real modes (g = +/-2) are in the tables
@@ -181,7 +176,6 @@ void run_flutter(const FlutterCli& o) {
   for (const auto& c : r.crossings)
     markers.emplace_back((c.kind == Crossing::Kind::kFlutter ? "flutter " : "divergence ") + r.parameter + " = " + number(c.value, 6), c.value);
   render_vg(source->spec().name + ": V-g and V-omega", r.parameter_key, curves, markers, dir / "flutter", written);
-#endif
   if (o.quiet) return;
   std::cout << r.file << ": " << r.tracks.p.size() << " values of " << r.parameter << " (" << r.parameter_key << ") in "
             << number(r.seconds, 3) << " s; " << r.structure << "\n";
@@ -317,7 +311,6 @@ void run_design(const DesignCli& o) {
     if (!f) throw RunError("cannot write " + (dir / "design.json").string());
     f << j.dump(2) << "\n";
   }
-#ifdef AEROBLOCKS_HAVE_PLOT
   {
     std::vector<Curve> curves;
     const auto& palette = plot::palette();
@@ -336,7 +329,6 @@ void run_design(const DesignCli& o) {
     render_vg(source->spec().name + ": designed PI, V-g and V-omega (open loop, closed loop, target)", design.parameter_key(),
               curves, markers, dir / "design", written);
   }
-#endif
   if (!o.write_gains.empty()) {
     write_gains(o.write_gains, design.controller(), kp, ki);
     written.push_back(o.write_gains + " (" + design.controller() + ".kp, " + design.controller() + ".ki)");

@@ -18,8 +18,6 @@
 namespace aeroblocks::cli {
 namespace {
 
-bool progress_wanted() { return interactive_terminal(); }
-
 struct CommonOptions {
   std::string airfoil = "naca0012";
   std::string grid = "160x64";
@@ -140,7 +138,7 @@ void run_steady(const CommonOptions& o, double alpha, double x_moment, int itera
   cfd::SteadyOptions opts;
   opts.max_iterations = iterations;
   opts.residual_drop = drop;
-  const bool progress = progress_wanted();
+  const bool progress = interactive_terminal();
   if (progress)
     opts.progress = [](int it, double res, double cl) {
       std::fprintf(stderr, "\r  cycle %5d  residual %.2e  C_L %+.5f ", it, res, cl);
@@ -203,7 +201,7 @@ void run_pitch(const CommonOptions& o, const cfd::PitchCaseSpec& spec, const std
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);
   std::ofstream out(out_file);
   if (!out) throw InputError(ErrorLocation{"", "", "--out"}, "cannot write " + out_file);
-  const bool progress = progress_wanted();
+  const bool progress = interactive_terminal();
   cfd::PitchCaseResult r;
   try {
     r = cfd::run_pitch_case(build_grid(o), o.gamma, spec, solver_options(o),

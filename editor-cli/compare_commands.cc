@@ -25,9 +25,7 @@
 #include "runtime/graph/compiler.h"
 #include "runtime/sim/simulator.h"
 
-#ifdef AEROBLOCKS_HAVE_PLOT
 #include "plot/plot.h"
-#endif
 
 namespace aeroblocks::cli {
 
@@ -272,7 +270,6 @@ std::string markdown(const Table& t, const std::vector<std::string>& notes, cons
 
 // ---- the plot ----
 
-#ifdef AEROBLOCKS_HAVE_PLOT
 // A panel per signal that at least one run recorded; the runs keep their colour throughout.
 plot::Figure comparison_figure(const std::vector<std::unique_ptr<Run>>& runs, const CompareOptions& o) {
   struct PanelSpec {
@@ -340,7 +337,6 @@ plot::Figure comparison_figure(const std::vector<std::unique_ptr<Run>>& runs, co
   }
   return figure;
 }
-#endif
 
 void compare(const CompareOptions& o) {
   if (o.diagrams.empty()) throw InputError(ErrorLocation{"", "", "diagrams"}, "expected at least one diagram file");
@@ -416,7 +412,6 @@ void compare(const CompareOptions& o) {
   for (const auto& n : notes) std::cerr << "note: " << n << "\n";
 
   std::string plot_error;
-#ifdef AEROBLOCKS_HAVE_PLOT
   const plot::Figure figure = comparison_figure(runs, o);
   if (figure.panels.empty()) {
     plot_error = "no run recorded any of the plotted signals";
@@ -433,9 +428,6 @@ void compare(const CompareOptions& o) {
       plot_error = e.what();
     }
   }
-#else
-  plot_error = "plotting is not available in this build";
-#endif
 
   if (!failed.empty()) {
     std::string message = failed.size() == 1 ? "1 run failed: " : std::to_string(failed.size()) + " runs failed: ";

@@ -5,8 +5,6 @@ add_library(aeroblocks_plot STATIC plot.cc axes.cc result_plot.cc)
 target_include_directories(aeroblocks_plot PUBLIC ${CMAKE_SOURCE_DIR})
 # InputError / RunError, did_you_mean and the module loader come from the runtime core.
 target_link_libraries(aeroblocks_plot PUBLIC aeroblocks_runtime)
-# Consumers (the run command) know that plot_result() exists.
-target_compile_definitions(aeroblocks_plot PUBLIC AEROBLOCKS_HAVE_PLOT=1)
 if(Qt6_FOUND)
   add_library(aeroblocks_qt_plot MODULE qt/render_qt.cc axes.cc)
   target_include_directories(aeroblocks_qt_plot PRIVATE ${CMAKE_SOURCE_DIR})

@@ -2,13 +2,10 @@
 # records, and the command end to end through the built binary.
 aeroblocks_add_test(compare_metrics_tests run_metrics_test.cc ${CMAKE_SOURCE_DIR}/editor-cli/run_metrics.cc)
 
-set(compare_cli_libs)
-if(TARGET aeroblocks_plot)
-  list(APPEND compare_cli_libs aeroblocks_plot)
-  if(Qt6_FOUND)
-    # The test decodes the PNG it rendered with QImage.
-    list(APPEND compare_cli_libs Qt6::Gui)
-  endif()
+set(compare_cli_libs aeroblocks_plot)
+if(Qt6_FOUND)
+  # The test decodes the PNG it rendered with QImage.
+  list(APPEND compare_cli_libs Qt6::Gui)
 endif()
 aeroblocks_add_test(compare_cli_tests compare_cli_test.cc ${CMAKE_SOURCE_DIR}/editor-cli/run_metrics.cc
   LIBS ${compare_cli_libs})

@@ -2,14 +2,12 @@
 # are linked directly (the lead's editor-cli/CMakeLists.txt builds the final binary).
 set(EDITOR_CLI_DIR ${CMAKE_SOURCE_DIR}/editor-cli)
 
-if(TARGET aeroblocks_plot)
-  set(plot_test_libs aeroblocks_plot)
-  if(Qt6_FOUND)
-    # The test decodes the PNG it rendered with QImage to check pixels.
-    list(APPEND plot_test_libs Qt6::Gui)
-  endif()
-  aeroblocks_add_test(plot_tests plot_test.cc LIBS ${plot_test_libs})
+set(plot_test_libs aeroblocks_plot)
+if(Qt6_FOUND)
+  # The test decodes the PNG it rendered with QImage to check pixels.
+  list(APPEND plot_test_libs Qt6::Gui)
 endif()
+aeroblocks_add_test(plot_tests plot_test.cc LIBS ${plot_test_libs})
 
 # The editing layer: diagram_edit, describe, dot and the CLI11 commands, compiled into the
 # test itself.
@@ -20,11 +18,7 @@ set(editor_sources
   ${EDITOR_CLI_DIR}/edit_commands.cc
   ${EDITOR_CLI_DIR}/progress.cc
   ${EDITOR_CLI_DIR}/plot_output.cc)
-set(editor_test_libs CLI11::CLI11)
-if(TARGET aeroblocks_plot)
-  list(APPEND editor_test_libs aeroblocks_plot)
-endif()
 aeroblocks_add_test(editor_tests edit_test.cc describe_test.cc dot_test.cc workflow_test.cc ${editor_sources}
-  LIBS ${editor_test_libs})
+  LIBS CLI11::CLI11 aeroblocks_plot)
 # The shipped diagrams (diagrams/bact_*.json) are read from the source tree.
 target_compile_definitions(editor_tests PRIVATE AEROBLOCKS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
