@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "runtime/core/errors.h"
+#include "runtime/core/number_text.h"
 #include "runtime/core/params.h"
 
 namespace aeroblocks::analysis {
@@ -110,10 +111,6 @@ SweepSpec parse_sweep(const std::string& text) {
   return s;
 }
 
-std::string override_number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
+std::string override_number(double value) { return significant(value, 17); }
 
 }  // namespace aeroblocks::analysis

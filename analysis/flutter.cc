@@ -10,21 +10,12 @@
 #include <sstream>
 
 #include "runtime/core/errors.h"
+#include "runtime/core/number_text.h"
 
 namespace aeroblocks::analysis {
 
 namespace {
 
-std::string fixed(double v, int decimals) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", decimals, v);
-  return b;
-}
-std::string general(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
 bool is_real(Complex s) { return std::abs(s.imag()) <= 1e-12 * std::abs(s); }
 
 // The states whose eigenvector components name a mode. Recorded positions first: labelled
@@ -145,17 +136,17 @@ void name_modes(const Eigen::MatrixXd& A0, const LinearModel& labels, const std:
     for (const auto& s : track) largest = std::max(largest, std::abs(s));
     info.structural_zero = largest <= result.zero_tolerance;
     info.oscillatory = !is_real(info.lambda0);
-    const std::string at = " at " + parameter + " = " + general(p0) + ")";
+    const std::string at = " at " + parameter + " = " + significant(p0, 6) + ")";
     if (info.structural_zero) {
       info.name = info.label + " zero mode (s = 0" + at;
       info.column = info.label + "_zero";
     } else if (info.oscillatory) {
       const double f = frequency_hz(info.lambda0);
-      info.name = info.label + " mode (" + fixed(f, 2) + " Hz" + at;
-      info.column = info.label + "_" + fixed(f, 2) + "Hz";
+      info.name = info.label + " mode (" + fixed_decimals(f, 2) + " Hz" + at;
+      info.column = info.label + "_" + fixed_decimals(f, 2) + "Hz";
     } else {
-      info.name = info.label + " real mode (s = " + general(info.lambda0.real()) + at;
-      info.column = info.label + "_real" + general(info.lambda0.real());
+      info.name = info.label + " real mode (s = " + significant(info.lambda0.real(), 6) + at;
+      info.column = info.label + "_real" + significant(info.lambda0.real(), 6);
     }
     std::string unique = info.column;
     for (int k = 2; columns.count(unique); ++k) unique = info.column + "_" + std::to_string(k);
@@ -299,11 +290,7 @@ void FlutterResult::write_tables(const std::filesystem::path& directory) const {
     if (!out) throw RunError("cannot write " + (directory / name).string());
     return out;
   };
-  auto number = [](double v) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.12g", v);
-    return std::string(b);
-  };
+  auto number = [](double v) { return significant(v, 12); };
   auto vg = open("v_g.csv"), vf = open("v_omega.csv"), ev = open("eigenvalues.csv");
   vg << parameter;
   vf << parameter;

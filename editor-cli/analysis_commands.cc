@@ -15,6 +15,7 @@
 #include "runtime/core/errors.h"
 
 #include "plot/plot.h"
+#include "runtime/core/number_text.h"
 
 namespace aeroblocks::cli {
 
@@ -54,11 +55,6 @@ std::vector<Override> resolved_sets(const DiagramSource& source, const std::vect
   return out;
 }
 
-std::string number(double v, int digits = 6) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*g", digits, v);
-  return b;
-}
 
 // V-g and V-omega panels; `curves` are (name, x, g, f) per mode.
 struct Curve {
@@ -141,8 +137,8 @@ void print_crossings(const FlutterResult& r, std::ostream& out) {
   }
   for (const auto& c : r.crossings) {
     out << (c.kind == Crossing::Kind::kFlutter ? "flutter" : "static divergence") << " at " << r.parameter << " = "
-        << number(c.value, 9) << " (+/- " << number(0.5 * c.bracket, 2) << "): " << c.mode_name;
-    if (c.kind == Crossing::Kind::kFlutter) out << ", " << number(frequency_hz(c.lambda), 4) << " Hz there";
+        << significant(c.value, 9) << " (+/- " << significant(0.5 * c.bracket, 2) << "): " << c.mode_name;
+    if (c.kind == Crossing::Kind::kFlutter) out << ", " << significant(frequency_hz(c.lambda), 4) << " Hz there";
     out << "\n";
   }
 }
@@ -174,11 +170,11 @@ void run_flutter(const FlutterCli& o) {
   }
   std::vector<std::pair<std::string, double>> markers;
   for (const auto& c : r.crossings)
-    markers.emplace_back((c.kind == Crossing::Kind::kFlutter ? "flutter " : "divergence ") + r.parameter + " = " + number(c.value, 6), c.value);
+    markers.emplace_back((c.kind == Crossing::Kind::kFlutter ? "flutter " : "divergence ") + r.parameter + " = " + significant(c.value, 6), c.value);
   render_vg(source->spec().name + ": V-g and V-omega", r.parameter_key, curves, markers, dir / "flutter", written);
   if (o.quiet) return;
   std::cout << r.file << ": " << r.tracks.p.size() << " values of " << r.parameter << " (" << r.parameter_key << ") in "
-            << number(r.seconds, 3) << " s; " << r.structure << "\n";
+            << significant(r.seconds, 3) << " s; " << r.structure << "\n";
   std::cout << "damping " << r.damping_definition << "\n";
   std::cout << "modes:\n";
   for (int m : r.reported) std::cout << "  " << r.modes[m].column << ": " << r.modes[m].name << "\n";
@@ -204,7 +200,7 @@ struct DesignCli {
 
 std::string gains_text(const Eigen::VectorXd& v) {
   std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + number(v[i], 6);
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + significant(v[i], 6);
   return s + "]";
 }
 
@@ -244,7 +240,7 @@ void run_design(const DesignCli& o) {
   ProgressBar bar("design");
   ga.progress = [&](int generation, double best) {
     bar.update(static_cast<double>(generation) / o.generations,
-               "generation " + std::to_string(generation) + "/" + std::to_string(o.generations) + ", best J = " + number(best, 5));
+               "generation " + std::to_string(generation) + "/" + std::to_string(o.generations) + ", best J = " + significant(best, 5));
   };
   const DesignResult best = optimize(design, ga);
   bar.done();
@@ -271,11 +267,11 @@ void run_design(const DesignCli& o) {
           << m.name << "_f_closed_hz";
     csv << "\n";
     for (std::size_t k = 0; k < target.values.size(); ++k) {
-      csv << number(target.values[k], 12);
+      csv << significant(target.values[k], 12);
       for (std::size_t m = 0; m < target.modes.size(); ++m)
-        csv << "," << number(target.modes[m].g_at(target.values[k]), 12) << "," << number(open_curves.g[m][k], 12) << ","
-            << number(closed_curves.g[m][k], 12) << "," << number(open_curves.f_hz[m][k], 12) << ","
-            << number(closed_curves.f_hz[m][k], 12);
+        csv << "," << significant(target.modes[m].g_at(target.values[k]), 12) << "," << significant(open_curves.g[m][k], 12) << ","
+            << significant(closed_curves.g[m][k], 12) << "," << significant(open_curves.f_hz[m][k], 12) << ","
+            << significant(closed_curves.f_hz[m][k], 12);
       csv << "\n";
     }
   }
@@ -324,8 +320,8 @@ void run_design(const DesignCli& o) {
       curves.push_back({name + ": target", target.values, gt, {}, "#999999"});
     }
     std::vector<std::pair<std::string, double>> markers;
-    if (const Crossing* c = open_flutter.first_flutter()) markers.emplace_back("open-loop flutter " + number(c->value, 6), c->value);
-    if (const Crossing* c = closed_flutter.first_flutter()) markers.emplace_back("closed-loop flutter " + number(c->value, 6), c->value);
+    if (const Crossing* c = open_flutter.first_flutter()) markers.emplace_back("open-loop flutter " + significant(c->value, 6), c->value);
+    if (const Crossing* c = closed_flutter.first_flutter()) markers.emplace_back("closed-loop flutter " + significant(c->value, 6), c->value);
     render_vg(source->spec().name + ": designed PI, V-g and V-omega (open loop, closed loop, target)", design.parameter_key(),
               curves, markers, dir / "design", written);
   }
@@ -336,17 +332,17 @@ void run_design(const DesignCli& o) {
   if (o.quiet) return;
   auto speed = [&](const FlutterResult& r) {
     const Crossing* c = r.first_flutter();
-    return c ? number(c->value, 8) + " (" + c->mode_name + ")" : std::string("none up to ") + number(target.values.back(), 6);
+    return c ? significant(c->value, 8) + " (" + c->mode_name + ")" : std::string("none up to ") + significant(target.values.back(), 6);
   };
   std::cout << "best gains: D_P = kp = " << gains_text(kp) << ", D_I = ki = " << gains_text(ki) << "\n";
-  std::cout << "J = " << number(best.terms.J, 6) << " = damping " << number(best.terms.damping, 6) << " (other modes "
-            << number(best.terms.other_modes, 3) << ") + D_P " << number(best.terms.proportional, 6) << " + D_I "
-            << number(best.terms.integral, 6) << "   (J at zero gains: " << number(open_terms.J, 6) << ")\n";
+  std::cout << "J = " << significant(best.terms.J, 6) << " = damping " << significant(best.terms.damping, 6) << " (other modes "
+            << significant(best.terms.other_modes, 3) << ") + D_P " << significant(best.terms.proportional, 6) << " + D_I "
+            << significant(best.terms.integral, 6) << "   (J at zero gains: " << significant(open_terms.J, 6) << ")\n";
   std::cout << "flutter speed: open loop " << speed(open_flutter) << "\n";
   std::cout << "               closed loop " << speed(closed_flutter) << "\n";
   if (open_flutter.first_flutter() && closed_flutter.first_flutter())
-    std::cout << "               change " << number(100.0 * (closed_flutter.first_flutter()->value / open_flutter.first_flutter()->value - 1.0), 4) << " %\n";
-  std::cout << best.evaluations << " evaluations of J in " << number(best.seconds, 3) << " s\n";
+    std::cout << "               change " << significant(100.0 * (closed_flutter.first_flutter()->value / open_flutter.first_flutter()->value - 1.0), 4) << " %\n";
+  std::cout << best.evaluations << " evaluations of J in " << significant(best.seconds, 3) << " s\n";
   for (const auto& w : written) std::cout << "wrote " << w << "\n";
 }
 

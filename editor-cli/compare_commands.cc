@@ -22,6 +22,7 @@
 #include "editor-cli/progress.h"
 #include "editor-cli/run_metrics.h"
 #include "runtime/core/errors.h"
+#include "runtime/core/number_text.h"
 #include "runtime/graph/compiler.h"
 #include "runtime/sim/simulator.h"
 
@@ -140,16 +141,6 @@ void run_all(std::vector<std::unique_ptr<Run>>& runs) {
 
 // ---- the table ----
 
-std::string fixed(double v, int decimals) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*f", decimals, v);
-  return text;
-}
-std::string full(double v) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.9g", v);
-  return text;
-}
 
 struct Table {
   std::vector<std::string> header;
@@ -159,7 +150,7 @@ struct Table {
 // Absent values: "never" when the signal exists but does not reach the level, "n/a" when the
 // signal is missing (or the run has nothing to measure).
 std::string time_or_never(const std::optional<double>& v, bool column_present, int decimals) {
-  if (v) return decimals < 0 ? full(*v) : fixed(*v, decimals);
+  if (v) return decimals < 0 ? significant(*v, 9) : fixed_decimals(*v, decimals);
   return column_present ? "never" : "n/a";
 }
 
@@ -181,20 +172,20 @@ Table metrics_table(const std::vector<std::unique_ptr<Run>>& runs, const SignalN
     const bool has_flap = r.result.column(names.flap) >= 0;
     const bool has_theta = r.result.column(names.theta) >= 0;
     const std::string status = r.failure.empty() ? "ok" : "FAILED";
-    auto deg = [&](const std::optional<double>& v) { return v ? (for_file ? full(*v) : fixed(*v, 3)) : std::string("n/a"); };
+    auto deg = [&](const std::optional<double>& v) { return v ? (for_file ? significant(*v, 9) : fixed_decimals(*v, 3)) : std::string("n/a"); };
     std::string delay;
     if (i == 0) delay = has_theta ? (for_file ? "0" : "reference") : "n/a";
-    else if (m.delay) delay = for_file ? full(m.delay->seconds) : fixed(m.delay->seconds * 1e3, 3);
+    else if (m.delay) delay = for_file ? significant(m.delay->seconds, 9) : fixed_decimals(m.delay->seconds * 1e3, 3);
     else delay = "n/a";
     std::vector<std::string> row = {r.name};
     if (for_file) row.push_back(r.diagram.string());
     row.insert(row.end(), {status, deg(m.peak_theta_deg), time_or_never(m.energy_5pct_time, has_e, d3),
                            deg(m.peak_flap_deg), time_or_never(m.saturation_time, has_flap, d3), delay});
     if (for_file) {
-      row.push_back(i == 0 ? (has_theta ? "1" : "n/a") : m.delay ? full(m.delay->correlation) : "n/a");
+      row.push_back(i == 0 ? (has_theta ? "1" : "n/a") : m.delay ? significant(m.delay->correlation, 9) : "n/a");
       row.push_back(std::to_string(r.result.rows()));
       row.push_back(std::to_string(r.result.stats.solver_steps));
-      row.push_back(full(r.result.stats.wall_seconds));
+      row.push_back(significant(r.result.stats.wall_seconds, 9));
     }
     t.rows.push_back(row);
   }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "runtime/core/errors.h"
+#include "runtime/core/number_text.h"
 #include "runtime/core/params.h"
 #include "runtime/core/registry.h"
 
@@ -13,18 +14,11 @@ namespace aeroblocks::cli {
 
 namespace {
 
-std::string number_text(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 std::string range_text(const ParamDecl& d) {
   const bool low = std::isfinite(d.min), high = std::isfinite(d.max);
   if (!low && !high) return "";
-  return std::string(low && !d.min_exclusive ? "[" : "(") + number_text(d.min) + ", " + number_text(d.max) +
+  return std::string(low && !d.min_exclusive ? "[" : "(") + significant(d.min, 10) + ", " + significant(d.max, 10) +
          (high ? "]" : ")");
 }
 

@@ -27,6 +27,7 @@
 #include "editor-cli/plot_output.h"
 #include "editor-cli/progress.h"
 #include "runtime/core/errors.h"
+#include "runtime/core/number_text.h"
 #include "runtime/core/registry.h"
 #include "runtime/graph/compiler.h"
 #include "runtime/sim/simulator.h"
@@ -57,11 +58,6 @@ void run_edit(const EditArgs& args, const std::string& done,
 
 // ---- sweep ----------------------------------------------------------------------------
 
-std::string short_number(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.10g", v);
-  return buffer;
-}
 
 // NAME=START:STOP:STEP (STOP included), NAME=A,B,C, or NAME=VALUE.
 struct SweepAxis {
@@ -96,7 +92,7 @@ SweepAxis parse_axis(const std::string& text) {
     const double count = std::floor((stop - start) / step + 1e-9) + 1;
     if (count > 10000) throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "more than 10000 points");
     // k * step from the start, never accumulated, so 100:130:5 gives exactly 100, 105, ...
-    for (long k = 0; k < static_cast<long>(count); ++k) axis.values.push_back(short_number(start + k * step));
+    for (long k = 0; k < static_cast<long>(count); ++k) axis.values.push_back(significant(start + k * step, 10));
   } else {
     std::stringstream in(spec);
     for (std::string v; std::getline(in, v, ',');)
@@ -160,7 +156,7 @@ void run_sweep(const SweepArgs& args) {
   for (const auto& s : args.sets) axes.push_back(parse_axis(s));
   std::vector<Override> common;
   for (const auto& f : args.fixed) common.push_back(parse_override(f));
-  if (args.stop_given) common.push_back({"time.stop", short_number(args.stop)});
+  if (args.stop_given) common.push_back({"time.stop", significant(args.stop, 10)});
 
   // The Cartesian product of the axes, the last axis varying fastest.
   std::vector<SweepPoint> points(1);
@@ -218,7 +214,7 @@ void run_sweep(const SweepArgs& args) {
       if (!p.error.empty()) bar.print_line(line);
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       bar.update(static_cast<double>(done) / static_cast<double>(points.size()),
-                 std::to_string(done) + "/" + std::to_string(points.size()) + " points, " + short_number(elapsed) + " s");
+                 std::to_string(done) + "/" + std::to_string(points.size()) + " points, " + significant(elapsed, 10) + " s");
     }
   };
   std::vector<std::thread> threads;
@@ -247,7 +243,7 @@ void run_sweep(const SweepArgs& args) {
     for (std::size_t a = 0; a < axes.size(); ++a) row.push_back(p.overrides[common.size() + a].value);
     row.push_back(p.error.empty() ? "yes" : "no");
     row.push_back(std::to_string(p.result.rows()));
-    row.push_back(short_number(p.result.stats.wall_seconds));
+    row.push_back(significant(p.result.stats.wall_seconds, 10));
     for (const auto& s : signals) {
       const int c = p.result.column(s);
       if (c < 0 || p.result.rows() == 0) {
@@ -256,8 +252,8 @@ void run_sweep(const SweepArgs& args) {
       }
       double max_abs = 0;
       for (std::size_t r = 0; r < p.result.rows(); ++r) max_abs = std::max(max_abs, std::abs(p.result.at(r, c)));
-      row.push_back(short_number(p.result.at(p.result.rows() - 1, c)));
-      row.push_back(short_number(max_abs));
+      row.push_back(significant(p.result.at(p.result.rows() - 1, c), 10));
+      row.push_back(significant(max_abs, 10));
     }
     rows.push_back(row);
   }
@@ -287,7 +283,7 @@ void run_sweep(const SweepArgs& args) {
   std::size_t failed = 0;
   for (const auto& p : points) failed += !p.error.empty();
   std::cout << "wrote " << points.size() << " CSV files and " << summary.string() << " (" << jobs << " threads, "
-            << short_number(wall) << " s)\n";
+            << significant(wall, 10) << " s)\n";
   // And a plot of the summary, for a sweep of one numeric parameter.
   if (!args.no_plot && axes.size() == 1 && !signals.empty()) {
     std::vector<double> values;
@@ -343,8 +339,8 @@ void print_report(const std::string& file) {
     std::vector<std::string> critical;
     for (const auto& b : d.blocks)
       if (b.kind == RateKind::kDiscrete && (b.rate_mask >> r & 1u) && b.feeds_continuous) critical.push_back(b.id);
-    std::cout << "  discrete " << short_number(d.rates[r].period_seconds) << " s";
-    if (d.rates[r].offset != 0) std::cout << " (offset " << short_number(d.rates[r].offset_seconds) << " s)";
+    std::cout << "  discrete " << significant(d.rates[r].period_seconds, 10) << " s";
+    if (d.rates[r].offset != 0) std::cout << " (offset " << significant(d.rates[r].offset_seconds, 10) << " s)";
     if (critical.empty()) std::cout << ": hits do not restart the solver\n";
     else {
       std::cout << ": critical hits (restart the solver) through ";

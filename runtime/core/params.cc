@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "runtime/core/number_text.h"
+
 namespace aeroblocks {
 
 using json = nlohmann::json;
@@ -32,12 +34,6 @@ ParamDecl make(std::string name, ParamKind kind, std::string doc, std::string un
   return d;
 }
 
-std::string format_number(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 }  // namespace
 
 ParamDecl number_param(std::string n, std::string d, std::string u) { return make(n, ParamKind::kNumber, d, u); }
@@ -180,7 +176,7 @@ Params::Params(const std::vector<ParamDecl>& decls, const nlohmann::json& values
       case ParamKind::kNumber: value = to_number(value, d, d.name); break;
       case ParamKind::kInteger: {
         const double v = to_number(value, d, d.name);
-        if (v != std::floor(v) || std::abs(v) > 1e15) fail(d.name, "expected a whole number, got " + format_number(v));
+        if (v != std::floor(v) || std::abs(v) > 1e15) fail(d.name, "expected a whole number, got " + significant(v, 10));
         value = static_cast<long long>(v);
         break;
       }
@@ -243,9 +239,9 @@ double Params::to_number(const json& v, const ParamDecl& d, const std::string& w
 void Params::check_range(double v, const ParamDecl& d, const std::string& where) const {
   const bool low = d.min_exclusive ? !(v > d.min) : !(v >= d.min);
   if (low || v > d.max) {
-    std::string range = std::string(d.min_exclusive ? "(" : "[") + format_number(d.min) + ", " +
-                        format_number(d.max) + "]";
-    fail(where, "value " + format_number(v) + " is out of range " + range +
+    std::string range = std::string(d.min_exclusive ? "(" : "[") + significant(d.min, 10) + ", " +
+                        significant(d.max, 10) + "]";
+    fail(where, "value " + significant(v, 10) + " is out of range " + range +
                     (d.unit.empty() ? "" : " " + d.unit));
   }
 }

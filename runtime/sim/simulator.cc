@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "runtime/core/errors.h"
+#include "runtime/core/number_text.h"
 
 namespace aeroblocks {
 
@@ -24,14 +25,6 @@ std::vector<double> SimulationResult::series(const std::string& name) const {
   return out;
 }
 
-namespace {
-std::string format_time(double t) {
-  std::ostringstream s;
-  s.precision(10);
-  s << t;
-  return s.str();
-}
-}  // namespace
 
 namespace {
 
@@ -185,11 +178,11 @@ void Simulator::check_finite(double t) const {
   for (const auto& cb : diagram_.blocks) {
     for (int i = 0; i < cb.nx; ++i) {
       if (!std::isfinite(context_.x[cb.x_offset + i]))
-        throw RunError("non-finite continuous state " + std::to_string(i) + " of block '" + cb.id + "' at t = " + format_time(t) + " s");
+        throw RunError("non-finite continuous state " + std::to_string(i) + " of block '" + cb.id + "' at t = " + significant(t, 10) + " s");
     }
     for (int i = 0; i < cb.nxd; ++i) {
       if (!std::isfinite(context_.xd[cb.xd_offset + i]))
-        throw RunError("non-finite discrete state " + std::to_string(i) + " of block '" + cb.id + "' at t = " + format_time(t) + " s");
+        throw RunError("non-finite discrete state " + std::to_string(i) + " of block '" + cb.id + "' at t = " + significant(t, 10) + " s");
     }
   }
 }
@@ -361,7 +354,7 @@ SimulationResult Simulator::run() {
   } catch (const InputError& e) {
     error = e.what();
   } catch (const std::exception& e) {
-    error = std::string("a block failed at t = ") + format_time(t_) + " s: " + e.what();
+    error = std::string("a block failed at t = ") + significant(t_, 10) + " s: " + e.what();
   }
   try {
     finish();
