@@ -230,6 +230,23 @@ void run_sweep(const SweepArgs& args) {
       signals.assign(p.result.columns.begin() + 1, p.result.columns.end());
       break;
     }
+  // Per point and signal, once for the table and the plot: final value and largest magnitude.
+  struct SignalSummary {
+    bool recorded = false;
+    double final = 0.0, max_abs = 0.0;
+  };
+  std::vector<std::vector<SignalSummary>> summaries(points.size(), std::vector<SignalSummary>(signals.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto& result = points[i].result;
+    for (std::size_t k = 0; k < signals.size(); ++k) {
+      const int c = result.column(signals[k]);
+      if (c < 0 || result.rows() == 0) continue;
+      SignalSummary& sum = summaries[i][k];
+      sum.recorded = true;
+      for (std::size_t r = 0; r < result.rows(); ++r) sum.max_abs = std::max(sum.max_abs, std::abs(result.at(r, c)));
+      sum.final = result.at(result.rows() - 1, c);
+    }
+  }
   std::vector<std::string> header;
   for (const auto& a : axes) header.push_back(a.name);
   header.insert(header.end(), {"ok", "rows", "seconds"});
@@ -238,22 +255,16 @@ void run_sweep(const SweepArgs& args) {
     header.push_back(s + "_max_abs");
   }
   std::vector<std::vector<std::string>> rows;
-  for (const auto& p : points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const SweepPoint& p = points[i];
     std::vector<std::string> row;
     for (std::size_t a = 0; a < axes.size(); ++a) row.push_back(p.overrides[common.size() + a].value);
     row.push_back(p.error.empty() ? "yes" : "no");
     row.push_back(std::to_string(p.result.rows()));
     row.push_back(significant(p.result.stats.wall_seconds, 10));
-    for (const auto& s : signals) {
-      const int c = p.result.column(s);
-      if (c < 0 || p.result.rows() == 0) {
-        row.insert(row.end(), {"", ""});
-        continue;
-      }
-      double max_abs = 0;
-      for (std::size_t r = 0; r < p.result.rows(); ++r) max_abs = std::max(max_abs, std::abs(p.result.at(r, c)));
-      row.push_back(significant(p.result.at(p.result.rows() - 1, c), 10));
-      row.push_back(significant(max_abs, 10));
+    for (const SignalSummary& sum : summaries[i]) {
+      row.push_back(sum.recorded ? significant(sum.final, 10) : "");
+      row.push_back(sum.recorded ? significant(sum.max_abs, 10) : "");
     }
     rows.push_back(row);
   }
@@ -289,7 +300,8 @@ void run_sweep(const SweepArgs& args) {
     std::vector<double> values;
     std::vector<std::vector<double>> max_abs(signals.size()), final(signals.size());
     bool numeric = true;
-    for (const auto& p : points) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const SweepPoint& p = points[i];
       if (!p.error.empty() || p.result.rows() == 0) continue;
       char* end = nullptr;
       const std::string& text = p.overrides[common.size()].value;
@@ -297,11 +309,9 @@ void run_sweep(const SweepArgs& args) {
       if (end == text.c_str() || *end != '\0') numeric = false;
       values.push_back(v);
       for (std::size_t k = 0; k < signals.size(); ++k) {
-        const int c = p.result.column(signals[k]);
-        double m = 0;
-        for (std::size_t r = 0; c >= 0 && r < p.result.rows(); ++r) m = std::max(m, std::abs(p.result.at(r, c)));
-        max_abs[k].push_back(c >= 0 ? m : NAN);
-        final[k].push_back(c >= 0 ? p.result.at(p.result.rows() - 1, c) : NAN);
+        const SignalSummary& sum = summaries[i][k];
+        max_abs[k].push_back(sum.recorded ? sum.max_abs : NAN);
+        final[k].push_back(sum.recorded ? sum.final : NAN);
       }
     }
     if (numeric && !values.empty()) {
