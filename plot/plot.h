@@ -101,13 +101,9 @@ void plot_csv(const std::filesystem::path& csv, const std::filesystem::path& out
 Figure figure_from_columns(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& values,
                            const std::string& title);
 
-// The figure of a simulation's recorded signals (figure_from_columns over its table).
+// The figure of a simulation's recorded signals (figure_from_columns over its table): what
+// `aeroblocks run` plots beside its CSV.
 Figure figure_from_result(const SimulationResult& result, const std::string& title);
-
-// `aeroblocks run --plot FILE`: renders the recorded signals to FILE (.png or .svg).
-// Returns false with the reason in `error` instead of throwing.
-bool plot_result(const SimulationResult& result, const std::string& title, const std::filesystem::path& out,
-                 std::string* error);
 
 // The Qt module's entry point (extern "C", found by dlsym): renders a checked figure to file
 // as SVG or PNG; false with the reason in error when the file cannot be written.

@@ -96,15 +96,4 @@ Figure figure_from_result(const SimulationResult& result, const std::string& tit
   return figure_from_columns(result.columns, values, title);
 }
 
-bool plot_result(const SimulationResult& result, const std::string& title, const std::filesystem::path& out,
-                 std::string* error) {
-  try {
-    render(figure_from_result(result, title), out);
-    return true;
-  } catch (const std::exception& e) {
-    if (error) *error = e.what();
-    return false;
-  }
-}
-
 }  // namespace aeroblocks::plot

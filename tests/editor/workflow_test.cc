@@ -121,7 +121,13 @@ TEST_F(Workflow, RunResultsPlotWithVectorElementsSharingAPanel) {
   EXPECT_EQ(fig.panels[0].title, "wing_q");
   EXPECT_EQ(fig.panels[1].y_label, "E");
   std::string error;
-  const bool ok = plot::plot_result(r, "ramp", path("ramp.svg"), &error);
+  bool ok = true;
+  try {
+    plot::render(plot::figure_from_result(r, "ramp"), path("ramp.svg"));
+  } catch (const std::exception& e) {
+    ok = false;
+    error = e.what();
+  }
   if (plot::available()) {
     EXPECT_TRUE(ok) << error;
     EXPECT_NE(slurp(path("ramp.svg")).find("<polyline"), std::string::npos);
