@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <numeric>
 #include <sstream>
 
@@ -17,6 +18,45 @@ namespace {
 
 std::string element_name(const std::string& base, int width, int i) {
   return width == 1 ? base : base + "[" + std::to_string(i) + "]";
+}
+
+// The Jacobian of f at `point` by central differences, each coordinate's step relative to its
+// size (relative_step * max(|p_j|, 1)); f(p, value) writes its value at p. The one
+// finite-difference rule of every linearization here.
+template <class F>
+Eigen::MatrixXd central_jacobian(const Eigen::VectorXd& point, double relative_step, F&& f) {
+  Eigen::VectorXd p = point, plus, minus;
+  if (point.size() == 0) {  // no columns, but the rows of f's value
+    f(p, plus);
+    return Eigen::MatrixXd(plus.size(), 0);
+  }
+  Eigen::MatrixXd J;
+  for (Eigen::Index j = 0; j < point.size(); ++j) {
+    const double h = relative_step * std::max(std::abs(point[j]), 1.0);
+    p[j] = point[j] + h;
+    const double up = p[j];
+    f(p, plus);
+    p[j] = point[j] - h;
+    const double span = up - p[j];  // the steps as represented, not 2h
+    f(p, minus);
+    p[j] = point[j];
+    if (j == 0) J.resize(plus.size(), point.size());
+    J.col(j) = (plus - minus) / span;
+  }
+  return J;
+}
+
+// [a; b] (for the Jacobian of several outputs at once).
+Eigen::VectorXd stacked(std::initializer_list<const Eigen::VectorXd*> parts) {
+  Eigen::Index n = 0;
+  for (const auto* v : parts) n += v->size();
+  Eigen::VectorXd out(n);
+  n = 0;
+  for (const auto* v : parts) {
+    out.segment(n, v->size()) = *v;
+    n += v->size();
+  }
+  return out;
 }
 
 nlohmann::ordered_json matrix_json(const Eigen::MatrixXd& m) {
@@ -253,8 +293,8 @@ Linearizer::Frame Linearizer::frame(const Eigen::VectorXd& w0) {
   const int n = nw(), nx = diagram_->nx;
   Frame f;
   f.J = Eigen::MatrixXd::Identity(n, n);
-  Eigen::VectorXd w = w0, next, a, b, pa, pb, f0, fa, fb;
-  Eigen::MatrixXd stage(n, n), flow_jacobian(nx, n), augmented, exponential;
+  Eigen::VectorXd w = w0, next, a, pa, f0;
+  Eigen::MatrixXd augmented, exponential;
   MatrixExponential expm(n + 1);
   for (std::size_t h = 0; h < hit_ticks_.size(); ++h) {
     const double t = diagram_->seconds(hit_ticks_[h]);
@@ -262,18 +302,12 @@ Linearizer::Frame Linearizer::frame(const Eigen::VectorXd& w0) {
     const bool first = h == 0;
     hit(w, t, mask, next, first ? &f.probe : nullptr);
     if (first) f.Y.resize(f.probe.size(), n);
-    for (int j = 0; j < n; ++j) {
-      const double step = options_.relative_step * std::max(std::abs(w[j]), 1.0);
-      Eigen::VectorXd wp = w, wm = w;
-      wp[j] += step;
-      wm[j] -= step;
-      const double span = wp[j] - wm[j];
-      hit(wp, t, mask, a, first ? &pa : nullptr);
-      hit(wm, t, mask, b, first ? &pb : nullptr);
-      stage.col(j) = (a - b) / span;
-      if (first) f.Y.col(j) = (pa - pb) / span;
-    }
-    f.J = stage * f.J;
+    const Eigen::MatrixXd stage = central_jacobian(w, options_.relative_step, [&](const Eigen::VectorXd& p, Eigen::VectorXd& value) {
+      hit(p, t, mask, a, first ? &pa : nullptr);
+      value = first ? stacked({&a, &pa}) : a;
+    });
+    if (first) f.Y = stage.bottomRows(f.probe.size());
+    f.J = stage.topRows(n) * f.J;
     w = next;
     // Between this hit and the next the held outputs are constant: the affine flow
     // x' = f0 + J (w - w*) of the whole working vector (only x moves) is exact over dt
@@ -282,15 +316,8 @@ Linearizer::Frame Linearizer::frame(const Eigen::VectorXd& w0) {
     const double dt = diagram_->seconds(end - hit_ticks_[h]);
     if (nx == 0) continue;
     flow(w, t, f0);
-    for (int j = 0; j < n; ++j) {
-      const double step = options_.relative_step * std::max(std::abs(w[j]), 1.0);
-      Eigen::VectorXd wp = w, wm = w;
-      wp[j] += step;
-      wm[j] -= step;
-      flow(wp, t, fa);
-      flow(wm, t, fb);
-      flow_jacobian.col(j) = (fa - fb) / (wp[j] - wm[j]);
-    }
+    const Eigen::MatrixXd flow_jacobian =
+        central_jacobian(w, options_.relative_step, [&](const Eigen::VectorXd& p, Eigen::VectorXd& value) { flow(p, t, value); });
     augmented.setZero(n + 1, n + 1);
     augmented.topLeftCorner(nx, n) = flow_jacobian * dt;
     augmented.block(0, n, nx, 1) = f0 * dt;
@@ -407,19 +434,8 @@ void Linearizer::evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& u, Ei
 }
 
 Eigen::MatrixXd Linearizer::jacobian_x(const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
-  const int n = diagram_->nx;
-  Eigen::MatrixXd A(n, n);
-  Eigen::VectorXd plus, minus;
-  for (int j = 0; j < n; ++j) {
-    const double h = options_.relative_step * std::max(std::abs(x[j]), 1.0);
-    Eigen::VectorXd xp = x, xm = x;
-    xp[j] += h;
-    xm[j] -= h;
-    evaluate(xp, u, plus, nullptr);
-    evaluate(xm, u, minus, nullptr);
-    A.col(j) = (plus - minus) / (xp[j] - xm[j]);
-  }
-  return A;
+  return central_jacobian(x, options_.relative_step,
+                          [&](const Eigen::VectorXd& p, Eigen::VectorXd& value) { evaluate(p, u, value, nullptr); });
 }
 
 void Linearizer::find_equilibrium() {
@@ -517,37 +533,23 @@ LinearModel Linearizer::linearize() {
     return v;
   };
 
-  m.A.resize(n, n);
-  m.C.resize(ny_, n);
-  Eigen::MatrixXd R(nr, n);
-  Eigen::VectorXd fp, fm, yp, ym;
-  for (int j = 0; j < n; ++j) {
-    const double h = options_.relative_step * std::max(std::abs(x0_[j]), 1.0);
-    Eigen::VectorXd xp = x0_, xm = x0_;
-    xp[j] += h;
-    xm[j] -= h;
-    const double span = xp[j] - xm[j];
-    evaluate(xp, u0_, fp, &yp);
-    const Eigen::VectorXd rp = records_now();
-    evaluate(xm, u0_, fm, &ym);
-    const Eigen::VectorXd rm = records_now();
-    m.A.col(j) = (fp - fm) / span;
-    m.C.col(j) = (yp - ym) / span;
-    R.col(j) = (rp - rm) / span;
-  }
-  m.B.resize(n, nu_);
-  m.D.resize(ny_, nu_);
-  for (int j = 0; j < nu_; ++j) {
-    const double h = options_.relative_step * std::max(std::abs(u0_[j]), 1.0);
-    Eigen::VectorXd up = u0_, um = u0_;
-    up[j] += h;
-    um[j] -= h;
-    const double span = up[j] - um[j];
-    evaluate(x0_, up, fp, &yp);
-    evaluate(x0_, um, fm, &ym);
-    m.B.col(j) = (fp - fm) / span;
-    m.D.col(j) = (yp - ym) / span;
-  }
+  Eigen::VectorXd fp, yp;
+  const Eigen::MatrixXd by_state =
+      central_jacobian(x0_, options_.relative_step, [&](const Eigen::VectorXd& p, Eigen::VectorXd& value) {
+        evaluate(p, u0_, fp, &yp);
+        const Eigen::VectorXd r = records_now();
+        value = stacked({&fp, &yp, &r});
+      });
+  m.A = by_state.topRows(n);
+  m.C = by_state.middleRows(n, ny_);
+  const Eigen::MatrixXd R = by_state.bottomRows(nr);
+  const Eigen::MatrixXd by_input =
+      central_jacobian(u0_, options_.relative_step, [&](const Eigen::VectorXd& p, Eigen::VectorXd& value) {
+        evaluate(x0_, p, fp, &yp);
+        value = stacked({&fp, &yp});
+      });
+  m.B = by_input.topRows(n);
+  m.D = by_input.bottomRows(ny_);
   evaluate(x0_, u0_, xdot, nullptr);  // leave the signals at the operating point
 
   m.state_labels = labels_from_records(R, recorded, n);

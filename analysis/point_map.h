@@ -3,8 +3,10 @@
 // index order, identical for any number of workers.
 //
 // Each point is a function of its index alone: f(i) -> PointResult. The workers are threads
-// on this machine; the same call is where distribution across MPI ranks belongs (a point's
-// result is a vector of doubles and a message, so it travels as plain data).
+// on this machine and, under `mpirun -np N`, the N processes of the group (process_group.h):
+// process r takes points r, r + N, r + 2N, ... and every process ends with every result (a
+// point's result is a vector of doubles and a message, so it travels as plain data, bit for
+// bit).
 #pragma once
 
 #include <cstddef>
@@ -18,11 +20,13 @@ struct PointResult {
   std::vector<double> values;
   bool ok = true;
   std::string error;  // why the point failed (ok = false); an exception from f lands here
+  bool input_error = false;  // the exception was an InputError (the input's fault, exit 2)
 };
 
 struct PointMapOptions {
   int threads = 0;  // 0: one per core
-  // Called from the calling thread after each finished point (done of total), in no fixed order.
+  // Called from the calling thread after each finished point (done of total, this process's
+  // share under mpirun), in no fixed order.
   std::function<void(std::size_t done, std::size_t total)> progress;
 };
 

@@ -1,31 +1,16 @@
 #include "editor-cli/diagram_edit.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
-#include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
-#include <random>
 #include <regex>
-#include <set>
 #include <sstream>
 
-#include "runtime/core/atomic_file.h"
 #include "runtime/core/errors.h"
-#include "runtime/core/json_reader.h"
 #include "runtime/core/params.h"
 #include "runtime/core/registry.h"
 #include "runtime/graph/superblock.h"
 #include "editor-cli/superblock_commands.h"
-
-#include "runtime/core/build_paths.h"
-#include "runtime/graph/compiler.h"
 
 namespace aeroblocks::edit {
 
@@ -40,21 +25,6 @@ const std::regex& identifier_pattern() {
 }
 bool is_identifier(const std::string& s) { return std::regex_match(s, identifier_pattern()); }
 
-// The members a diagram may have, and those of its sections (as the JSON Schema says).
-const std::vector<std::string> kTopLevelKeys = {"format", "name",   "description", "time",   "solver", "parameters",
-                                                "blocks", "links",  "record",      "output", "layout", "inputs", "outputs"};
-const std::vector<std::string> kTimeKeys = {"start", "stop", "tick"};
-const std::vector<std::string> kSolverKeys = {"method", "rtol", "atol", "max_step", "step"};
-const std::vector<std::string> kSolverMethods = {"auto", "cvode-bdf", "cvode-adams", "rk4", "exact-lti"};
-const std::vector<std::string> kOutputKeys = {"period"};
-const std::vector<std::string> kBlockKeys = {"id", "type", "params", "sample_time", "remote", "description", "diagram"};
-
-std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
-  std::string out;
-  for (const auto& s : items) out += (out.empty() ? "" : sep) + s;
-  return out;
-}
-
 std::string quoted_list(const std::vector<std::string>& items) {
   std::vector<std::string> q;
   for (const auto& s : items) q.push_back("'" + s + "'");
@@ -66,77 +36,6 @@ std::string quoted_list(const std::vector<std::string>& items) {
   throw InputError(ErrorLocation{file, block, field}, message);
 }
 
-// ---- canonical formatting ----------------------------------------------------------
-
-constexpr std::size_t kLineWidth = 100;
-
-bool all_scalars(const Document& v) {
-  return std::all_of(v.begin(), v.end(), [](const Document& e) { return !e.is_structured(); });
-}
-
-// Containers printed on one line when they fit: arrays of numbers and strings, matrices
-// (arrays of such arrays), and objects whose values are scalars, arrays of scalars or matrices.
-bool may_inline(const Document& v) {
-  if (v.empty()) return true;
-  if (v.is_array()) {
-    return all_scalars(v) ||
-           std::all_of(v.begin(), v.end(), [](const Document& e) { return e.is_array() && all_scalars(e); });
-  }
-  const auto matrix = [](const Document& e) {
-    return std::all_of(e.begin(), e.end(), [](const Document& row) { return row.is_array() && all_scalars(row); });
-  };
-  return std::all_of(v.begin(), v.end(), [&](const Document& e) {
-    return !e.is_structured() || (e.is_array() && (all_scalars(e) || matrix(e)));
-  });
-}
-
-std::string inline_text(const Document& v) {
-  if (!v.is_structured()) return v.dump();
-  if (v.empty()) return v.is_array() ? "[]" : "{}";
-  std::string out = v.is_array() ? "[" : "{";
-  bool first = true;
-  for (auto it = v.begin(); it != v.end(); ++it) {
-    if (!first) out += ", ";
-    first = false;
-    if (v.is_object()) out += json(it.key()).dump() + ": ";
-    out += inline_text(*it);
-  }
-  return out + (v.is_array() ? "]" : "}");
-}
-
-void write_value(const Document& v, std::size_t indent, std::size_t prefix, bool allow_inline, std::string& out) {
-  if (!v.is_structured()) {
-    out += v.dump();
-    return;
-  }
-  if (v.empty() || (allow_inline && may_inline(v))) {
-    const std::string text = inline_text(v);
-    if (v.empty() || indent + prefix + text.size() + 1 <= kLineWidth) {
-      out += text;
-      return;
-    }
-  }
-  const std::string pad(indent + 2, ' ');
-  out += v.is_array() ? "[\n" : "{\n";
-  bool first = true;
-  for (auto it = v.begin(); it != v.end(); ++it) {
-    if (!first) out += ",\n";
-    first = false;
-    out += pad;
-    std::size_t key_width = 0;
-    if (v.is_object()) {
-      const std::string key = json(it.key()).dump() + ": ";
-      out += key;
-      key_width = key.size();
-    }
-    // A block is always spread over lines, so that editing one of its members changes
-    // one line and the blocks of a file look alike.
-    const bool is_block = indent == 2 && v.is_array() && it->is_object() && it->contains("type");
-    write_value(*it, indent + 2, key_width, !is_block, out);
-  }
-  out += "\n" + std::string(indent, ' ') + (v.is_array() ? "]" : "}");
-}
-
 // ---- values -----------------------------------------------------------------------
 
 double number_or_expression(const Document& v, const ExpressionEvaluator& eval) {
@@ -144,279 +43,6 @@ double number_or_expression(const Document& v, const ExpressionEvaluator& eval) 
   if (v.is_string()) return eval.evaluate(v.get<std::string>());  // std::invalid_argument
   throw std::invalid_argument("expected a number or an expression string, got " + v.dump());
 }
-
-// ---- validation ---------------------------------------------------------------------
-
-class Checker {
- public:
-  Checker(const Document& doc, std::string file) : doc_(doc), file_(std::move(file)) {}
-
-  std::vector<Problem> run() {
-    if (!doc_.is_object()) {
-      add("", "", "expected a JSON object: a diagram in format \"aeroblocks/1\"");
-      return problems_;
-    }
-    check_top_level();
-    check_parameters();
-    check_section("time", kTimeKeys);
-    check_section("solver", kSolverKeys);
-    check_section("output", kOutputKeys);
-    check_blocks();
-    check_links();
-    check_records();
-    return problems_;
-  }
-
- private:
-  void add(const std::string& block, const std::string& field, const std::string& message) {
-    problems_.push_back(Problem{ErrorLocation{file_, block, field}.format(message)});
-  }
-
-  void check_top_level() {
-    if (!doc_.contains("format")) add("", "format", "missing: expected \"format\": \"aeroblocks/1\"");
-    else if (doc_["format"] != "aeroblocks/1") add("", "format", "expected \"aeroblocks/1\", got " + doc_["format"].dump());
-    for (auto it = doc_.begin(); it != doc_.end(); ++it) {
-      if (std::find(kTopLevelKeys.begin(), kTopLevelKeys.end(), it.key()) == kTopLevelKeys.end())
-        add("", it.key(), "unknown member of a diagram" + did_you_mean(it.key(), kTopLevelKeys) +
-                              "; a diagram has: " + join(kTopLevelKeys));
-    }
-    for (const char* key : {"name", "description"})
-      if (doc_.contains(key) && !doc_[key].is_string()) add("", key, "expected a string");
-    for (const char* key : {"blocks", "links", "record"})
-      if (doc_.contains(key) && !doc_[key].is_array()) add("", key, "expected an array");
-  }
-
-  void check_parameters() {
-    if (!doc_.contains("parameters")) return;
-    const Document& p = doc_["parameters"];
-    if (!p.is_object()) {
-      add("", "parameters", "expected an object of name: number (or expression) pairs");
-      return;
-    }
-    for (auto it = p.begin(); it != p.end(); ++it) {
-      const std::string field = "parameters/" + it.key();
-      if (!is_identifier(it.key())) {
-        add("", field, "expected a name made of letters, digits and _ (usable in expressions)");
-        continue;
-      }
-      try {
-        env_.expressions.set(it.key(), number_or_expression(*it, env_.expressions));
-      } catch (const std::invalid_argument& e) {
-        add("", field, e.what());
-      }
-    }
-  }
-
-  void check_section(const std::string& name, const std::vector<std::string>& keys) {
-    if (!doc_.contains(name)) return;
-    const Document& s = doc_[name];
-    if (!s.is_object()) {
-      add("", name, "expected an object with: " + join(keys));
-      return;
-    }
-    for (auto it = s.begin(); it != s.end(); ++it) {
-      const std::string field = name + "/" + it.key();
-      if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
-        add("", field, "unknown setting" + did_you_mean(it.key(), keys) + "; " + name + " has: " + join(keys));
-        continue;
-      }
-      if (name == "solver" && it.key() == "method") {
-        if (!it->is_string() || std::find(kSolverMethods.begin(), kSolverMethods.end(), it->get<std::string>()) ==
-                                     kSolverMethods.end())
-          add("", field, "expected one of " + join(kSolverMethods) + ", got " + it->dump());
-        continue;
-      }
-      try {
-        const double v = number_or_expression(*it, env_.expressions);
-        const bool may_be_zero = it.key() == "start" || it.key() == "max_step";
-        if (may_be_zero ? v < 0 : !(v > 0))
-          add("", field, std::string("expected a ") + (may_be_zero ? "non-negative" : "positive") + " number");
-      } catch (const std::invalid_argument& e) {
-        add("", field, e.what());
-      }
-    }
-  }
-
-  std::optional<SampleTime> sample_time_of(const Document& b, const std::string& id) {
-    if (!b.contains("sample_time")) return std::nullopt;
-    const Document& st = b["sample_time"];
-    if (!st.is_object() || !st.contains("period")) {
-      add(id, "sample_time", "expected {\"period\": P} or {\"period\": P, \"offset\": O}");
-      return std::nullopt;
-    }
-    for (auto it = st.begin(); it != st.end(); ++it)
-      if (it.key() != "period" && it.key() != "offset")
-        add(id, "sample_time/" + it.key(), "unknown member; a sample_time has: period, offset");
-    try {
-      const double period = number_or_expression(st["period"], env_.expressions);
-      const double offset = st.contains("offset") ? number_or_expression(st["offset"], env_.expressions) : 0.0;
-      if (!(period > 0)) {
-        add(id, "sample_time/period", "expected a positive period in seconds");
-        return std::nullopt;
-      }
-      if (offset < 0 || offset >= period) {
-        add(id, "sample_time/offset", "expected 0 <= offset < period");
-        return std::nullopt;
-      }
-      return SampleTime::discrete(period, offset);
-    } catch (const std::invalid_argument& e) {
-      add(id, "sample_time", e.what());
-      return std::nullopt;
-    }
-  }
-
-  void check_blocks() {
-    if (!doc_.contains("blocks") || !doc_["blocks"].is_array()) return;
-    env_ = diagram_param_environment(env_.expressions, file_);
-    std::size_t index = 0;
-    for (const auto& b : doc_["blocks"]) {
-      const std::string where = "blocks/" + std::to_string(index++);
-      if (!b.is_object() || !b.contains("id") || !b["id"].is_string()) {
-        add("", where, "expected a block: {\"id\": ..., \"type\": ..., \"params\": {...}}");
-        continue;
-      }
-      const std::string id = b["id"].get<std::string>();
-      if (!is_identifier(id)) add(id, "id", "expected a letter or _, then letters, digits or _");
-      if (!ids_.insert(id).second) {
-        add(id, "id", "duplicate block id");
-        continue;
-      }
-      for (auto it = b.begin(); it != b.end(); ++it)
-        if (std::find(kBlockKeys.begin(), kBlockKeys.end(), it.key()) == kBlockKeys.end())
-          add(id, it.key(), "unknown member of a block" + did_you_mean(it.key(), kBlockKeys) + "; a block has: " +
-                                join(kBlockKeys));
-      if (!b.contains("type") || !b["type"].is_string()) {
-        add(id, "type", "expected a block type name such as \"math.gain\"");
-        continue;
-      }
-      if (b.contains("params") && !b["params"].is_object()) {
-        add(id, "params", "expected an object of name: value pairs");
-        continue;
-      }
-      const auto st = sample_time_of(b, id);
-      try {
-        if (b["type"] == kSuperblockType) {  // its mask and body are checked by the compiler
-          blocks_[id] = cli::superblock_port_block(b, file_);
-          continue;
-        }
-        blocks_[id] = instantiate_block(b["type"].get<std::string>(), b.value("params", json::object()), env_, id, st);
-      } catch (const InputError& e) {
-        problems_.push_back(Problem{e.what()});
-      } catch (const std::exception& e) {
-        add(id, "params", std::string("cannot build the block: ") + e.what());
-      }
-    }
-  }
-
-  // The instantiated block named by a port reference, or null (with a problem added).
-  const Block* block_for(const std::string& text, const std::string& field, PortName* port) {
-    const auto dot = text.find('.');
-    if (dot == std::string::npos || dot == 0 || dot + 1 == text.size()) {
-      add("", field, "expected \"block.port\", got \"" + text + "\"");
-      return nullptr;
-    }
-    *port = {text.substr(0, dot), text.substr(dot + 1)};
-    if (!ids_.count(port->block)) {
-      add("", field, "no block with id '" + port->block + "'" +
-                         did_you_mean(port->block, std::vector<std::string>(ids_.begin(), ids_.end())));
-      return nullptr;
-    }
-    auto it = blocks_.find(port->block);
-    return it == blocks_.end() ? nullptr : it->second.get();  // a broken block was reported already
-  }
-
-  void check_links() {
-    if (!doc_.contains("links") || !doc_["links"].is_array()) return;
-    std::map<std::string, std::string> driver;  // "b.u" -> "a.y"
-    std::size_t index = 0;
-    for (const auto& l : doc_["links"]) {
-      const std::string where = "links/" + std::to_string(index++);
-      if (!l.is_object() || !l.contains("from") || !l.contains("to") || !l["from"].is_string() || !l["to"].is_string()) {
-        add("", where, "expected a link: {\"from\": \"block.port\", \"to\": \"block.port\"}");
-        continue;
-      }
-      PortName from, to;
-      const Block* src = block_for(l["from"].get<std::string>(), where + "/from", &from);
-      const Block* dst = block_for(l["to"].get<std::string>(), where + "/to", &to);
-      int out = -1, in = -1;
-      if (src) {
-        out = src->output_index(from.port);
-        if (out < 0) add(from.block, where + "/from", "no output port '" + from.port + "'" + port_hint(*src, from.port, false));
-      }
-      if (dst) {
-        in = dst->input_index(to.port);
-        if (in < 0) add(to.block, where + "/to", "no input port '" + to.port + "'" + port_hint(*dst, to.port, true));
-      }
-      const auto [it, fresh] = driver.emplace(to.text(), from.text());
-      if (!fresh && (dst == nullptr || in >= 0)) {
-        add(to.block, where + "/to", "input '" + to.port + "' has two drivers: " + it->second + " and " + from.text());
-      }
-      if (out >= 0 && in >= 0) {
-        const int w_out = src->outputs_decl()[out].width;
-        const int w_in = dst->inputs()[in].width;
-        if (w_out >= 0 && w_in >= 0 && w_out != w_in)
-          add(to.block, where + "/to", "width mismatch: " + from.text() + " has width " + std::to_string(w_out) +
-                                           " but input '" + to.port + "' expects " + std::to_string(w_in));
-      }
-    }
-  }
-
-  void check_records() {
-    if (!doc_.contains("record") || !doc_["record"].is_array()) return;
-    std::set<std::string> names;
-    std::size_t index = 0;
-    for (const auto& r : doc_["record"]) {
-      const std::string where = "record/" + std::to_string(index++);
-      if (!r.is_object() || !r.contains("signal") || !r["signal"].is_string()) {
-        add("", where, "expected {\"signal\": \"block.port\"} with an optional \"name\"");
-        continue;
-      }
-      PortName port;
-      const Block* b = block_for(r["signal"].get<std::string>(), where + "/signal", &port);
-      int out = -1;
-      if (b && port.port.find('.') == std::string::npos) {  // a path into a superblock: the compiler checks it
-        out = b->output_index(port.port);
-        if (out < 0) add(port.block, where + "/signal", "no output port '" + port.port + "'" + port_hint(*b, port.port, false));
-      }
-      if (!r.contains("name")) continue;
-      const Document& n = r["name"];
-      std::vector<std::string> given;
-      if (n.is_string()) given = {n.get<std::string>()};
-      else if (n.is_array() && std::all_of(n.begin(), n.end(), [](const Document& e) { return e.is_string(); }))
-        for (const auto& e : n) given.push_back(e.get<std::string>());
-      else {
-        add(port.block, where + "/name", "expected a name or a list of names (one per element)");
-        continue;
-      }
-      if (out >= 0 && n.is_array()) {
-        const int w = b->outputs_decl()[out].width;
-        if (w >= 0 && static_cast<int>(given.size()) != w)
-          add(port.block, where + "/name", std::to_string(given.size()) + " names for a signal of width " + std::to_string(w));
-      }
-      for (const auto& g : given)
-        if (!names.insert(g).second) add(port.block, where + "/name", "the name '" + g + "' is recorded twice");
-    }
-  }
-
- public:
-  static std::string port_hint(const Block& b, const std::string& name, bool input) {
-    std::vector<std::string> same, other;
-    for (const auto& p : b.inputs()) (input ? same : other).push_back(p.name);
-    for (const auto& p : b.outputs_decl()) (input ? other : same).push_back(p.name);
-    std::string hint = did_you_mean(name, same);
-    if (std::find(other.begin(), other.end(), name) != other.end())
-      hint += std::string("; '") + name + "' is an " + (input ? "output" : "input");
-    return hint + "; " + (input ? "inputs" : "outputs") + " of " + b.type() + ": " + (same.empty() ? "none" : join(same));
-  }
-
- private:
-  const Document& doc_;
-  std::string file_;
-  std::vector<Problem> problems_;
-  ParamEnvironment env_;
-  std::set<std::string> ids_;
-  std::map<std::string, std::unique_ptr<Block>> blocks_;
-};
 
 // ---- document helpers ----------------------------------------------------------------
 
@@ -489,91 +115,6 @@ std::pair<std::string, std::string> split_assignment(const std::string& text, co
 
 // ---- public functions --------------------------------------------------------------------
 
-PortName parse_port(const std::string& text, const std::string& file, const std::string& field) {
-  const auto dot = text.find('.');
-  if (dot == std::string::npos || dot == 0 || dot + 1 == text.size() || text.find('.', dot + 1) != std::string::npos)
-    refuse(file, "", field, "expected BLOCK.PORT (e.g. gain.y), got \"" + text + "\"");
-  return {text.substr(0, dot), text.substr(dot + 1)};
-}
-
-Document parse_value(const std::string& text) {
-  check_json_depth(text, "the value");
-  try {
-    return Document::parse(text);
-  } catch (const json::exception&) {
-    return text;
-  }
-}
-
-Document parse_sample_time(const std::string& text, const std::string& file, const std::string& block) {
-  std::vector<std::string> parts(1);
-  for (char c : text) {
-    if (c == ',') parts.emplace_back();
-    else if (c != ' ') parts.back() += c;
-  }
-  if (parts.empty() || parts.size() > 2 || parts[0].empty() || (parts.size() == 2 && parts[1].empty()))
-    refuse(file, block, "sample_time", "expected PERIOD or PERIOD,OFFSET in seconds (e.g. 0.005 or 0.01,0.002), got \"" + text + "\"");
-  Document st = Document::object();
-  const char* names[] = {"period", "offset"};
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    Document v = parse_value(parts[i]);
-    if (!v.is_number() && !v.is_string())
-      refuse(file, block, std::string("sample_time/") + names[i], "expected a number or an expression, got " + parts[i]);
-    st[names[i]] = v;
-  }
-  if (st["period"].is_number() && !(st["period"].get<double>() > 0))
-    refuse(file, block, "sample_time/period", "expected a positive period in seconds");
-  if (st.contains("offset") && st["offset"].is_number() && st["period"].is_number()) {
-    const double o = st["offset"].get<double>(), p = st["period"].get<double>();
-    if (o < 0 || o >= p) refuse(file, block, "sample_time/offset", "expected 0 <= offset < period");
-  }
-  return st;
-}
-
-std::string format_document(const Document& doc) {
-  std::string out;
-  write_value(doc, 0, 0, false, out);
-  return out + "\n";
-}
-
-Document read_document(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) refuse(path.string(), "", "", "cannot open the file (create one with `aeroblocks new " + path.string() + "`)");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_json_text(buffer.str(), path.string());
-}
-
-void write_atomically(const fs::path& path, const std::string& text) { write_file_atomically(path, text); }
-
-std::vector<Problem> check_structure(const Document& doc, const std::string& file) {
-  return Checker(doc, file).run();
-}
-
-std::vector<Problem> validate_document(const Document& doc, const std::string& file) {
-  std::vector<Problem> problems = check_structure(doc, file);
-  if (problems.empty()) {
-    try {
-      try {
-        compile_diagram(parse_diagram(doc, file), CompileOptions{.allow_unconnected_inputs = true});
-      } catch (const InputError& e) {
-        // A recorded signal whose width is not resolved yet (its drivers are not connected)
-        // has width 0 for the compiler: not an error while editing. Check the rest without
-        // the records (their ports and names were checked above).
-        if (e.bare_message().find("signal of width 0") == std::string::npos) throw;
-        Document without = doc;
-        without.erase("record");
-        compile_diagram(parse_diagram(without, file), CompileOptions{.allow_unconnected_inputs = true});
-      }
-    } catch (const InputError& e) {
-      problems.push_back(Problem{e.what()});
-    } catch (const std::exception& e) {
-      problems.push_back(Problem{ErrorLocation{file, "", ""}.format(std::string("the compiler failed: ") + e.what())});
-    }
-  }
-  return problems;
-}
-
 Document new_document(const std::string& name) {
   Document doc = Document::object();
   doc["format"] = "aeroblocks/1";
@@ -587,7 +128,9 @@ Document new_document(const std::string& name) {
   return doc;
 }
 
-bool is_reserved_id(const std::string& id) { return id == "solver" || id == "time" || id == "output"; }
+bool is_reserved_id(const std::string& id) {
+  return id == "solver" || id == "time" || id == "output" || id == "coupling";
+}
 
 // ---- the editor --------------------------------------------------------------------------
 
@@ -652,10 +195,10 @@ void DiagramEditor::connect(const std::string& source, const std::string& destin
   const auto src = build_block(doc_, src_json, file_);
   const auto dst = build_block(doc_, dst_json, file_);
   if (src->output_index(from.port) < 0)
-    refuse(file_, from.block, from.port, "no output port '" + from.port + "'" + Checker::port_hint(*src, from.port, false) +
+    refuse(file_, from.block, from.port, "no output port '" + from.port + "'" + port_hint(*src, from.port, false) +
                                              " (a link goes from an output to an input)");
   if (dst->input_index(to.port) < 0)
-    refuse(file_, to.block, to.port, "no input port '" + to.port + "'" + Checker::port_hint(*dst, to.port, true) +
+    refuse(file_, to.block, to.port, "no input port '" + to.port + "'" + port_hint(*dst, to.port, true) +
                                          " (a link goes from an output to an input)");
   for (const auto& l : doc_.value("links", Document::array())) {
     if (l.is_object() && l.value("to", "") == to.text())
@@ -708,22 +251,23 @@ void DiagramEditor::set(const std::vector<std::string>& assignments) {
       const auto ids = block_ids(doc);
       const bool is_block = std::find(ids.begin(), ids.end(), head) != ids.end();
       if (!is_block && is_reserved_id(head)) {
-        const auto& keys = head == "time" ? kTimeKeys : head == "solver" ? kSolverKeys : kOutputKeys;
+        const auto keys = section_settings(head);
         if (std::find(keys.begin(), keys.end(), key) == keys.end())
           refuse(file_, "", target, "unknown setting" + did_you_mean(key, keys) + "; " + head + " has: " + join(keys));
         if (value.is_null()) {
           if (doc.contains(head)) doc[head].erase(key);
           continue;
         }
-        if (head == "solver" && key == "method") {
-          if (std::find(kSolverMethods.begin(), kSolverMethods.end(), text) == kSolverMethods.end())
-            refuse(file_, "", target, "expected one of " + join(kSolverMethods) + did_you_mean(text, kSolverMethods));
+        if (!doc.contains(head) || !doc[head].is_object()) doc[head] = Document::object();
+        const auto names = setting_values(head, key);
+        if (!names.empty()) {  // a setting with a fixed set of names (solver.method, coupling.scheme)
+          if (std::find(names.begin(), names.end(), text) == names.end())
+            refuse(file_, "", target, "expected one of " + join(names) + did_you_mean(text, names));
           doc[head][key] = text;
           continue;
         }
         if (!value.is_number() && !value.is_string())
           refuse(file_, "", target, "expected a number or an expression, got " + text);
-        if (!doc.contains(head) || !doc[head].is_object()) doc[head] = Document::object();
         doc[head][key] = value;
         continue;
       }
@@ -855,7 +399,7 @@ void DiagramEditor::record(const std::string& signal, const std::optional<std::s
   const PortName port = parse_port(signal, file_, "ID.PORT");
   const auto block = build_block(doc_, block_of(doc_, port.block, "ID.PORT"), file_);
   const int out = block->output_index(port.port);
-  if (out < 0) refuse(file_, port.block, port.port, "no output port '" + port.port + "'" + Checker::port_hint(*block, port.port, false));
+  if (out < 0) refuse(file_, port.block, port.port, "no output port '" + port.port + "'" + port_hint(*block, port.port, false));
   for (const auto& r : doc_.value("record", Document::array()))
     if (r.is_object() && r.value("signal", "") == port.text())
       refuse(file_, port.block, port.port, "already recorded" + (r.contains("name") ? " as " + inline_text(r["name"]) : std::string()));

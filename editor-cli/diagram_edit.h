@@ -1,19 +1,11 @@
-// Editing a diagram file ("aeroblocks/1") from the command line.
+// Editing a diagram file ("aeroblocks/1") from the command line: the verbs.
 //
-// The diagram is held as nlohmann::ordered_json so that the order of blocks and keys is the
-// file's own. Every edit is applied to a copy, the copy is validated, and only then does it
-// replace the document; so a refused edit changes nothing. Files are written atomically
-// (a temporary file in the same directory, then rename) in one canonical layout, so that
-// editing a file twice the same way gives the same bytes and a diff shows only the change.
-//
-// Validation after an edit is structural (types, parameters, ports, one driver per input,
-// widths where declared, then the compiler with unconnected inputs allowed): a diagram being
-// built may have inputs that are not connected yet. Problems that the file already had
-// before the edit do not block the edit (so that an edit can repair a broken file); they
-// are reported as notes.
+// Every edit is applied to a copy, the copy is validated (editor-cli/diagram_check.h), and
+// only then does it replace the document; so a refused edit changes nothing. Problems that
+// the file already had before the edit do not block the edit (so that an edit can repair a
+// broken file); they are reported as notes. The file's text side (values, layout, atomic
+// writes) is editor-cli/diagram_format.h.
 #pragma once
-
-#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <functional>
@@ -22,52 +14,16 @@
 #include <string>
 #include <vector>
 
+#include "editor-cli/diagram_check.h"
+#include "editor-cli/diagram_format.h"
+
 namespace aeroblocks::edit {
-
-using Document = nlohmann::ordered_json;
-
-// "a.y" -> {"a", "y"}; InputError naming `field` unless it is BLOCK.PORT.
-struct PortName {
-  std::string block;
-  std::string port;
-  std::string text() const { return block + "." + port; }
-};
-PortName parse_port(const std::string& text, const std::string& file, const std::string& field);
-
-// A command-line value: JSON when it is valid JSON (numbers, [arrays], true/false, "quoted"),
-// otherwise the text itself as a string (expressions such as 2*pi*f, names).
-Document parse_value(const std::string& text);
-
-// "P" or "P,OFFSET", each a number or an expression: {"period": P[, "offset": OFFSET]}.
-Document parse_sample_time(const std::string& text, const std::string& file, const std::string& block);
-
-// The canonical text of a diagram: two-space indent; arrays of numbers, small matrices and
-// objects of plain values (links, records, sample times) kept on one line when they fit in
-// 100 columns; a trailing newline. Numbers print as nlohmann::json prints them.
-std::string format_document(const Document& doc);
-
-// Reads a JSON file (InputError naming the file and line on a syntax error).
-Document read_document(const std::filesystem::path& path);
-
-// Writes `text` to `path` atomically: a temporary file next to it, flushed, then renamed over
-// it (keeping the old file's permissions). RunError if that fails; the old file is intact.
-void write_atomically(const std::filesystem::path& path, const std::string& text);
-
-// One problem found by validation, already formatted "file: block 'id': field 'f': message".
-struct Problem {
-  std::string message;
-  bool operator==(const Problem& other) const { return message == other.message; }
-};
-
-// Structural checks of a whole document, collecting every problem (empty: fine).
-std::vector<Problem> check_structure(const Document& doc, const std::string& file);
-// Structural checks, then (when they pass) the compiler with unconnected inputs allowed.
-std::vector<Problem> validate_document(const Document& doc, const std::string& file);
 
 // A fresh diagram: format, name, time, solver, parameters, empty blocks, links and record.
 Document new_document(const std::string& name);
 
-// Identifiers that `set` reads as a section of the file rather than a block.
+// Identifiers that `set` reads as a section of the file rather than a block: time, solver,
+// output, coupling.
 bool is_reserved_id(const std::string& id);
 
 // The editing verbs on one document. Each throws InputError (naming the file, the block,

@@ -5,7 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +20,8 @@
 #include <sstream>
 #include <thread>
 
+#include "analysis/process_group.h"
+#include "analysis/sweep.h"
 #include "editor-cli/commands.h"
 #include "editor-cli/describe.h"
 #include "editor-cli/diagram_edit.h"
@@ -59,63 +61,6 @@ void run_edit(const EditArgs& args, const std::string& done,
 // ---- sweep ----------------------------------------------------------------------------
 
 
-// NAME=START:STOP:STEP (STOP included), NAME=A,B,C, or NAME=VALUE.
-struct SweepAxis {
-  std::string name;
-  std::vector<std::string> values;
-};
-
-SweepAxis parse_axis(const std::string& text) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw InputError(ErrorLocation{"", "", "--set"}, "expected NAME=START:STOP:STEP, NAME=A,B,C or NAME=VALUE, got \"" + text + "\"");
-  SweepAxis axis{text.substr(0, eq), {}};
-  const std::string spec = text.substr(eq + 1);
-  auto number = [&](const std::string& s) {
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || *end != '\0' || !std::isfinite(v))
-      throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "expected a number in the range, got \"" + s + "\"");
-    return v;
-  };
-  if (spec.find(':') != std::string::npos) {
-    std::vector<std::string> parts(1);
-    for (char c : spec) {
-      if (c == ':') parts.emplace_back();
-      else parts.back() += c;
-    }
-    if (parts.size() != 3)
-      throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "expected START:STOP:STEP, got \"" + spec + "\"");
-    const double start = number(parts[0]), stop = number(parts[1]), step = number(parts[2]);
-    if (step == 0 || (stop - start) / step < 0)
-      throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "the step must be non-zero and go from START towards STOP");
-    const double count = std::floor((stop - start) / step + 1e-9) + 1;
-    if (count > 10000) throw InputError(ErrorLocation{"", "", "--set " + axis.name}, "more than 10000 points");
-    // k * step from the start, never accumulated, so 100:130:5 gives exactly 100, 105, ...
-    for (long k = 0; k < static_cast<long>(count); ++k) axis.values.push_back(significant(start + k * step, 10));
-  } else {
-    std::stringstream in(spec);
-    for (std::string v; std::getline(in, v, ',');)
-      if (!v.empty()) axis.values.push_back(v);
-  }
-  return axis;
-}
-
-struct SweepPoint {
-  std::vector<Override> overrides;
-  std::string label;  // "V=105_rtol=1e-08"
-  std::filesystem::path csv;
-  SimulationResult result;
-  std::string error;
-  bool input_error = false;
-};
-
-std::string file_safe(std::string s) {
-  for (char& c : s)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '=' || c == '.' || c == '-' || c == '+' || c == '_')) c = '_';
-  return s;
-}
-
 struct SweepArgs {
   std::string file;
   std::vector<std::string> sets;
@@ -151,124 +96,58 @@ plot::Figure sweep_figure(const std::string& axis, const std::vector<double>& va
 
 void run_sweep(const SweepArgs& args) {
   namespace fs = std::filesystem;
-  if (args.sets.empty()) throw InputError(ErrorLocation{args.file, "", "--set"}, "expected at least one --set NAME=START:STOP:STEP");
-  std::vector<SweepAxis> axes;
-  for (const auto& s : args.sets) axes.push_back(parse_axis(s));
-  std::vector<Override> common;
-  for (const auto& f : args.fixed) common.push_back(parse_override(f));
-  if (args.stop_given) common.push_back({"time.stop", significant(args.stop, 10)});
-
-  // The Cartesian product of the axes, the last axis varying fastest.
-  std::vector<SweepPoint> points(1);
-  for (const auto& axis : axes) {
-    std::vector<SweepPoint> next;
-    for (const auto& p : points)
-      for (const auto& v : axis.values) {
-        SweepPoint q = p;
-        q.overrides.push_back({axis.name, v});
-        q.label += (q.label.empty() ? "" : "_") + axis.name + "=" + v;
-        next.push_back(q);
-      }
-    points = next;
-  }
+  analysis::SweepPlan plan;
+  plan.file = args.file;
+  for (const auto& s : args.sets) plan.axes.push_back(analysis::parse_sweep_axis(s));
+  for (const auto& f : args.fixed) plan.common.push_back(parse_override(f));
+  if (args.stop_given) plan.common.push_back({"time.stop", significant(args.stop, 10)});
   const std::string stem = fs::path(args.file).stem().string();
-  const fs::path dir = args.out_dir.empty() ? fs::path("out") / (stem + "_sweep") : fs::path(args.out_dir);
-  fs::create_directories(dir);
-  for (auto& p : points) {
-    p.csv = dir / (stem + "_" + file_safe(p.label) + ".csv");
-    p.overrides.insert(p.overrides.begin(), common.begin(), common.end());
-  }
-  // Bad input shows before any thread starts: the first point must compile.
-  compile_diagram(load_diagram(args.file, points.front().overrides));
+  plan.directory = args.out_dir.empty() ? fs::path("out") / (stem + "_sweep") : fs::path(args.out_dir);
 
-  const unsigned jobs = std::max(1u, std::min<unsigned>(args.jobs > 0 ? args.jobs : std::max(1u, std::thread::hardware_concurrency()),
-                                                       static_cast<unsigned>(points.size())));
-  std::atomic<std::size_t> next{0};
-  std::mutex print;
-  std::size_t done = 0;
-  const auto started = std::chrono::steady_clock::now();
-  // On a terminal a bar counts the points and only failures get a line; in logs every point
-  // gets its line.
+  // On a terminal a bar counts the points; in logs a line every point.
   ProgressBar bar("sweep " + fs::path(args.file).filename().string());
-  auto worker = [&] {
-    for (std::size_t i = next++; i < points.size(); i = next++) {
-      SweepPoint& p = points[i];
-      try {
-        p.result = simulate_file(args.file, p.overrides);
-        write_csv(p.result, p.csv);
-        if (!p.result.ok) p.error = p.result.error;
-      } catch (const InputError& e) {
-        p.error = e.what();
-        p.input_error = true;
-      } catch (const std::exception& e) {
-        p.error = e.what();
-      }
-      std::lock_guard lock(print);
-      ++done;
-      const std::string line = "[" + std::to_string(done) + "/" + std::to_string(points.size()) + "] " + p.label + ": " +
-                               (p.error.empty() ? "ok" : "failed: " + p.error);
-      if (!bar.enabled()) {
-        std::cerr << line << "\n";
-        continue;
-      }
-      if (!p.error.empty()) bar.print_line(line);
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      bar.update(static_cast<double>(done) / static_cast<double>(points.size()),
-                 std::to_string(done) + "/" + std::to_string(points.size()) + " points, " + significant(elapsed, 10) + " s");
+  const auto started = std::chrono::steady_clock::now();
+  analysis::SweepOptions options;
+  options.threads = args.jobs;
+  options.progress = [&](std::size_t done, std::size_t total) {
+    const std::string count = std::to_string(done) + "/" + std::to_string(total) + " points";
+    if (!bar.enabled()) {
+      std::cerr << "[" << count << "]\n";
+      return;
     }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    bar.update(static_cast<double>(done) / static_cast<double>(total), count + ", " + significant(elapsed, 10) + " s");
   };
-  std::vector<std::thread> threads;
-  for (unsigned t = 0; t < jobs; ++t) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+  const analysis::SweepOutcome outcome = analysis::run_sweep(plan, options);
   bar.done();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  // Under mpirun every process has every point's summary; the first one reports it.
+  if (!analysis::process_group().primary()) return;
 
-  // Summary: one row per point; per recorded signal its final value and largest magnitude.
-  std::vector<std::string> signals;
+  const auto& points = outcome.points;
+  const auto& signals = outcome.signals;
   for (const auto& p : points)
-    if (p.result.columns.size() > 1) {
-      signals.assign(p.result.columns.begin() + 1, p.result.columns.end());
-      break;
-    }
-  // Per point and signal, once for the table and the plot: final value and largest magnitude.
-  struct SignalSummary {
-    bool recorded = false;
-    double final = 0.0, max_abs = 0.0;
-  };
-  std::vector<std::vector<SignalSummary>> summaries(points.size(), std::vector<SignalSummary>(signals.size()));
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const auto& result = points[i].result;
-    for (std::size_t k = 0; k < signals.size(); ++k) {
-      const int c = result.column(signals[k]);
-      if (c < 0 || result.rows() == 0) continue;
-      SignalSummary& sum = summaries[i][k];
-      sum.recorded = true;
-      for (std::size_t r = 0; r < result.rows(); ++r) sum.max_abs = std::max(sum.max_abs, std::abs(result.at(r, c)));
-      sum.final = result.at(result.rows() - 1, c);
-    }
-  }
+    if (!p.ok) std::cerr << p.label << ": failed: " << p.error << "\n";
   std::vector<std::string> header;
-  for (const auto& a : axes) header.push_back(a.name);
+  for (const auto& a : plan.axes) header.push_back(a.name);
   header.insert(header.end(), {"ok", "rows", "seconds"});
   for (const auto& s : signals) {
     header.push_back(s + "_final");
     header.push_back(s + "_max_abs");
   }
   std::vector<std::vector<std::string>> rows;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const SweepPoint& p = points[i];
-    std::vector<std::string> row;
-    for (std::size_t a = 0; a < axes.size(); ++a) row.push_back(p.overrides[common.size() + a].value);
-    row.push_back(p.error.empty() ? "yes" : "no");
-    row.push_back(std::to_string(p.result.rows()));
-    row.push_back(significant(p.result.stats.wall_seconds, 10));
-    for (const SignalSummary& sum : summaries[i]) {
-      row.push_back(sum.recorded ? significant(sum.final, 10) : "");
-      row.push_back(sum.recorded ? significant(sum.max_abs, 10) : "");
+  for (const auto& p : points) {
+    std::vector<std::string> row = p.values;
+    row.push_back(p.ok ? "yes" : "no");
+    row.push_back(std::to_string(static_cast<long>(p.rows)));
+    row.push_back(significant(p.seconds, 10));
+    for (std::size_t k = 0; k < signals.size(); ++k) {
+      row.push_back(p.recorded[k] ? significant(p.final_value[k], 10) : "");
+      row.push_back(p.recorded[k] ? significant(p.max_abs[k], 10) : "");
     }
     rows.push_back(row);
   }
-  const fs::path summary = dir / "summary.csv";
+  const fs::path summary = plan.directory / "summary.csv";
   {
     std::ofstream out(summary);
     for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << header[i];
@@ -291,39 +170,38 @@ void run_sweep(const SweepArgs& args) {
     for (std::size_t i = 0; i < row.size(); ++i) std::cout << (i ? "  " : "") << std::setw(static_cast<int>(width[i])) << row[i];
     std::cout << "\n";
   }
-  std::size_t failed = 0;
-  for (const auto& p : points) failed += !p.error.empty();
-  std::cout << "wrote " << points.size() << " CSV files and " << summary.string() << " (" << jobs << " threads, "
-            << significant(wall, 10) << " s)\n";
+  std::cout << "wrote " << points.size() << " CSV files and " << summary.string() << " (" << outcome.threads
+            << (outcome.threads == 1 ? " thread" : " threads");
+  if (outcome.processes > 1) std::cout << " in each of " << outcome.processes << " processes";
+  std::cout << ", " << significant(wall, 10) << " s)\n";
   // And a plot of the summary, for a sweep of one numeric parameter.
-  if (!args.no_plot && axes.size() == 1 && !signals.empty()) {
+  if (!args.no_plot && plan.axes.size() == 1 && !signals.empty()) {
     std::vector<double> values;
     std::vector<std::vector<double>> max_abs(signals.size()), final(signals.size());
     bool numeric = true;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const SweepPoint& p = points[i];
-      if (!p.error.empty() || p.result.rows() == 0) continue;
+    for (const auto& p : points) {
+      if (!p.ok || p.rows == 0) continue;
       char* end = nullptr;
-      const std::string& text = p.overrides[common.size()].value;
+      const std::string& text = p.values[0];
       const double v = std::strtod(text.c_str(), &end);
       if (end == text.c_str() || *end != '\0') numeric = false;
       values.push_back(v);
       for (std::size_t k = 0; k < signals.size(); ++k) {
-        const SignalSummary& sum = summaries[i][k];
-        max_abs[k].push_back(sum.recorded ? sum.max_abs : NAN);
-        final[k].push_back(sum.recorded ? sum.final : NAN);
+        max_abs[k].push_back(p.recorded[k] ? p.max_abs[k] : NAN);
+        final[k].push_back(p.recorded[k] ? p.final_value[k] : NAN);
       }
     }
     if (numeric && !values.empty()) {
-      write_plot([&] { return sweep_figure(axes[0].name, values, signals, max_abs, final, stem + " sweep"); },
-                 dir / "summary.png", false, false);
+      write_plot([&] { return sweep_figure(plan.axes[0].name, values, signals, max_abs, final, stem + " sweep"); },
+                 plan.directory / "summary.png", false, false);
     }
   }
+  const auto failed = static_cast<std::size_t>(std::count_if(points.begin(), points.end(), [](const auto& p) { return !p.ok; }));
   if (failed) {
-    const bool all_input = std::all_of(points.begin(), points.end(), [](const SweepPoint& p) { return p.error.empty() || p.input_error; });
+    const bool all_input = std::all_of(points.begin(), points.end(), [](const auto& p) { return p.ok || p.input_error; });
     const std::string message = std::to_string(failed) + " of " + std::to_string(points.size()) +
                                 " points failed; the first: " +
-                                std::find_if(points.begin(), points.end(), [](const SweepPoint& p) { return !p.error.empty(); })->error;
+                                std::find_if(points.begin(), points.end(), [](const auto& p) { return !p.ok; })->error;
     if (all_input) throw InputError(message);
     throw RunError(message);
   }

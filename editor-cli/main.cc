@@ -1,11 +1,15 @@
 // aeroblocks: build, inspect, run and analyse block diagrams.
 // Exit codes: 0 success, 2 bad input (diagram, parameter, command line), 1 a failed run.
 #include <cstdio>
+#include <cstring>
 #include <iostream>
+#include <set>
+#include <string>
 
 #include "editor-cli/commands.h"
 #include <nlohmann/json.hpp>
 
+#include "analysis/process_group.h"
 #include "editor-cli/run_metadata.h"
 #include "editor-cli/suggest.h"
 #include "runtime/core/errors.h"
@@ -24,6 +28,16 @@ int main(int argc, char** argv) {
   cli::add_loop_commands(app);
   cli::add_compare_commands(app);
   try {
+    // Under `mpirun -np N` (N > 1) only the commands whose points map_points shares out may
+    // run: any other would run N times over the same files. MPI starts here, before any thread.
+    if (analysis::launched_processes() > 1) {
+      static const std::set<std::string> kDistributed = {"sweep"};
+      const char* command = argc > 1 ? argv[1] : "";
+      if (!kDistributed.count(command))
+        throw InputError(ErrorLocation{"", "", "mpirun"},
+                         std::string("`aeroblocks ") + command + "` is one computation, not shared among processes; under mpirun run one of: sweep (or run it without mpirun)");
+      analysis::process_group();
+    }
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

@@ -31,8 +31,7 @@ Json parse_json_text(std::string_view text, const std::string& source) {
   }
 }
 
-// Reads and parses a JSON file (InputError when it cannot be opened or parsed). Also declared
-// in runtime/graph/diagram_spec.h, where its callers first found it.
+// Reads and parses a JSON file (InputError naming the file, and the line on a syntax error).
 nlohmann::ordered_json read_json_file(const std::filesystem::path& path);
 
 }  // namespace aeroblocks

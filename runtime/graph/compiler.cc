@@ -542,18 +542,21 @@ class Compiler {
   void records() {
     auto& d = *out_;
     std::vector<std::string> taken;
-    auto add = [&](const std::string& base, std::vector<std::string> names, int signal, int width, const std::string& field) {
+    // `block`: the block whose output is recorded, named in the messages.
+    auto add = [&](const std::string& block, const std::string& base, std::vector<std::string> names, int signal, int width,
+                   const std::string& field) {
       if (names.empty()) names = {base};
       if (names.size() == 1 && width > 1) {
         const std::string stem = names[0];
         names.clear();
         for (int k = 1; k <= width; ++k) names.push_back(stem + "_" + std::to_string(k));
       }
-      if (static_cast<int>(names.size()) != width)
-        fail("", field, "gives " + std::to_string(names.size()) + " names for a signal of width " + std::to_string(width));
+      const bool width_unknown = width == 0 && options_.allow_unconnected_inputs;
+      if (static_cast<int>(names.size()) != width && !width_unknown)
+        fail(block, field, "gives " + std::to_string(names.size()) + " names for a signal of width " + std::to_string(width));
       for (const auto& nm : names) {
         if (std::find(taken.begin(), taken.end(), nm) != taken.end())
-          fail("", field, "the column name '" + nm + "' is recorded twice");
+          fail(block, field, "the column name '" + nm + "' is recorded twice");
         taken.push_back(nm);
       }
       d.records.push_back({names, signal, width, signal_units(signal, width)});
@@ -567,12 +570,12 @@ class Compiler {
       if (b < 0) fail("", field, "no block with id '" + r.signal.block + "'" + did_you_mean(r.signal.block, ids));
       const int o = block(b).output_index(r.signal.port);
       if (o < 0) fail(r.signal.block, field, "no output port '" + r.signal.port + "'; outputs: " + port_list(block(b), false));
-      add(r.signal.text(), r.names, d.blocks[b].output_signal[o], d.blocks[b].output_width[o], field);
+      add(r.signal.block, r.signal.text(), r.names, d.blocks[b].output_signal[o], d.blocks[b].output_width[o], field);
     }
     for (std::size_t b = 0; b < d.blocks.size(); ++b) {
       const std::string name = block(b).recorded_name();
       if (name.empty() || d.blocks[b].input_signal.empty() || d.blocks[b].input_signal[0] < 0) continue;
-      add(name, {}, d.blocks[b].input_signal[0], d.blocks[b].input_width[0], "blocks/" + d.blocks[b].id);
+      add(d.blocks[b].id, name, {}, d.blocks[b].input_signal[0], d.blocks[b].input_width[0], "blocks/" + d.blocks[b].id);
     }
   }
 

@@ -53,7 +53,8 @@ struct CompiledRecord {
 };
 
 struct CompileOptions {
-  // While a diagram is being edited, inputs may still be unconnected.
+  // While a diagram is being edited, inputs may still be unconnected (and a signal they
+  // would have given a width to still has none: records of it are not counted against it).
   bool allow_unconnected_inputs = false;
 };
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "runtime/core/expression.h"
+#include "runtime/core/json_reader.h"  // read_json_file, used with parse_diagram
 #include "runtime/core/sample_time.h"
 #include "runtime/solver/solver_method.h"
 
@@ -135,8 +136,5 @@ std::string resolve_override_name(const nlohmann::ordered_json& document, const 
 DiagramSpec parse_diagram(const nlohmann::ordered_json& document, const std::string& file,
                           const std::vector<Override>& overrides = {});
 DiagramSpec load_diagram(const std::filesystem::path& path, const std::vector<Override>& overrides = {});
-
-// Reads a JSON file, with an InputError that names the file and the line on a syntax error.
-nlohmann::ordered_json read_json_file(const std::filesystem::path& path);
 
 }  // namespace aeroblocks

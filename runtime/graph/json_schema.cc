@@ -5,6 +5,8 @@
 #include <string_view>
 #include <vector>
 
+#include "runtime/core/params.h"  // did_you_mean
+
 namespace aeroblocks {
 
 using json = nlohmann::json;
@@ -130,6 +132,27 @@ const json& JsonSchema::resolve(const json& schema) const {
   return resolve(root_.at(json::json_pointer(ref.substr(1))));
 }
 
+std::vector<std::string> JsonSchema::member_names(const std::string& pointer) const {
+  std::vector<std::string> names;
+  const json::json_pointer at(pointer);
+  if (!root_.contains(at)) return names;
+  const json& s = resolve(root_.at(at));
+  if (s.is_object() && s.contains("properties"))
+    for (auto it = s.at("properties").begin(); it != s.at("properties").end(); ++it) names.push_back(it.key());
+  return names;
+}
+
+std::vector<std::string> JsonSchema::enum_values(const std::string& pointer) const {
+  std::vector<std::string> values;
+  const json::json_pointer at(pointer);
+  if (!root_.contains(at)) return values;
+  const json& s = resolve(root_.at(at));
+  if (s.is_object() && s.contains("enum"))
+    for (const auto& v : s.at("enum"))
+      if (v.is_string()) values.push_back(v.get<std::string>());
+  return values;
+}
+
 std::vector<SchemaViolation> JsonSchema::validate(const json& document) const {
   std::vector<SchemaViolation> out;
   check(root_, document, "", out);
@@ -205,8 +228,12 @@ void JsonSchema::check(const json& raw_schema, const json& v, const std::string&
         const json& extra = s.at("additionalProperties");
         if (extra.is_boolean() && !extra.get<bool>()) {
           std::string known;
-          for (auto p = props.begin(); p != props.end(); ++p) known += (known.empty() ? "" : ", ") + p.key();
-          return fail("unknown member \"" + it.key() + "\" (expected one of: " + known + ")");
+          std::vector<std::string> names;
+          for (auto p = props.begin(); p != props.end(); ++p) {
+            known += (known.empty() ? "" : ", ") + p.key();
+            names.push_back(p.key());
+          }
+          return fail("unknown member \"" + it.key() + "\"" + did_you_mean(it.key(), names) + " (expected one of: " + known + ")");
         }
         check(extra, it.value(), child, out);
       }

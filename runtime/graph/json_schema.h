@@ -24,6 +24,13 @@ class JsonSchema {
   // The first violation found, or none (empty pointer and message).
   std::vector<SchemaViolation> validate(const nlohmann::json& document) const;
 
+  // What the schema allows at `pointer` (a JSON pointer into the schema such as
+  // "/properties/solver", $ref followed): the member names of that object schema, in the
+  // schema's order, and the values of an enum; empty when there is no such thing. The
+  // editor's suggestions come from here, so the schema stays the one list of names.
+  std::vector<std::string> member_names(const std::string& pointer) const;
+  std::vector<std::string> enum_values(const std::string& pointer) const;
+
  private:
   void check(const nlohmann::json& schema, const nlohmann::json& value, const std::string& where,
              std::vector<SchemaViolation>& out) const;
