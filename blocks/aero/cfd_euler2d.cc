@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "blocks/aeroservo/typical_section.h"
 #include "runtime/core/errors.h"
 
 namespace aeroblocks::blocks {
@@ -26,16 +27,22 @@ BlockSchema CfdEuler2d::schema() {
   auto geo = [](const char* n) { return std::string("/geometry/") + n + "/value"; };
   auto flow = [](const char* n) { return std::string("/flow/") + n + "/value"; };
   s.params = {
-      number_param("V", "airspeed", "m/s") | above(0.0),
-      number_param("rho", "free-stream density", "kg/m^3") | above(0.0) | from_reference(flow("rho")),
+      number_param("V", "airspeed", "m/s") | above(0.0) | with_default(nullptr),
+      number_param("rho", "free-stream density", "kg/m^3") | above(0.0) | from_reference(flow("rho")) | with_default(nullptr),
       number_param("Mach", "free-stream Mach number", "-") | above(0.0) | at_most(0.95) |
-          from_reference(flow("Mach")),
+          from_reference(flow("Mach")) | with_default(nullptr),
       number_param("gamma", "ratio of specific heats (R-12 about 1.13, air 1.4)", "-") | above(1.0) |
           at_most(1.67) | from_reference(flow("gamma")),
-      number_param("c", "chord", "m") | above(0.0) | from_reference(geo("c")),
-      number_param("S", "reference area (span times chord)", "m^2") | above(0.0) | from_reference(geo("S")),
-      number_param("x_pitch_axis", "pitch axis, fraction of chord from the leading edge", "-") |
-          at_least(0.0) | at_most(1.0) | from_reference(geo("x_pitch_axis_over_c")),
+      number_param("c", "chord", "m") | above(0.0) | from_reference(geo("c")) | with_default(nullptr),
+      number_param("S", "reference area (span times chord)", "m^2") | above(0.0) | from_reference(geo("S")) | with_default(nullptr),
+      number_param("x_pitch_axis",
+                   "pitch axis, fraction of chord from the leading edge (anywhere: < 0 is ahead of the leading edge)", "-") |
+          at_least(-10.0) | at_most(10.0) | from_reference(geo("x_pitch_axis_over_c")) | with_default(nullptr),
+      json_param("section",
+                 "nondimensional typical section instead of V, rho, Mach, c, S, x_pitch_axis: {mu, a, b, omega_alpha, "
+                 "rho or m, speed_index, Mach}; c = 2b, S = c (unit span), x_pitch_axis = (1 + a)/2, V = speed_index b "
+                 "omega_alpha sqrt(mu) (docs/blocks.md, Typical section)") |
+          with_default(nullptr),
       number_param("x_hinge", "flap hinge, fraction of chord", "-") | above(0.0) | at_most(1.0) |
           from_reference(geo("flap_hinge_over_c")),
       number_param("alpha0", "free-stream incidence at theta = 0", "rad") | with_default(0.0),
@@ -80,11 +87,21 @@ BlockSchema CfdEuler2d::schema() {
 
 CfdEuler2d::CfdEuler2d(const BlockConfig& config) : Block("aero.cfd_euler2d"), id_(config.id) {
   const Params& p = config.params;
-  v_ = p.number("V");
-  rho_ = p.number("rho");
-  chord_ = p.number("c");
-  area_ = p.number("S");
-  flow_.mach = p.number("Mach");
+  double x_pitch_axis = 0.0;
+  if (!p.json_value("section").is_null()) {
+    refuse_with_section(p, {"V", "rho", "Mach", "c", "S", "x_pitch_axis"});
+    const TypicalSection s = read_section(p, {"a", "speed_index", "Mach"});
+    if (s.mach > 0.95) p.fail("section", "member 'Mach' must be at most 0.95, got " + std::to_string(s.mach));
+    v_ = s.airspeed(), rho_ = s.rho, chord_ = s.chord(), area_ = chord_, flow_.mach = s.mach;
+    x_pitch_axis = s.pitch_axis_over_chord();
+  } else {
+    v_ = p.number("V");
+    rho_ = p.number("rho");
+    chord_ = p.number("c");
+    area_ = p.number("S");
+    flow_.mach = p.number("Mach");
+    x_pitch_axis = p.number("x_pitch_axis");
+  }
   flow_.gamma = p.number("gamma");
   flow_.alpha_deg = p.number("alpha0") * 180.0 / 3.14159265358979323846;
   q_dyn_ = 0.5 * rho_ * v_ * v_;
@@ -130,7 +147,7 @@ CfdEuler2d::CfdEuler2d(const BlockConfig& config) : Block("aero.cfd_euler2d"), i
     p.fail("airfoil", e.what());
   }
 
-  solver_options_.x_pivot = p.number("x_pitch_axis");
+  solver_options_.x_pivot = x_pitch_axis;
   solver_options_.x_moment = solver_options_.x_pivot;
   solver_options_.x_hinge = p.number("x_hinge");
   solver_options_.threads = p.integer("threads");

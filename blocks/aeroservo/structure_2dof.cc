@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "blocks/aeroservo/typical_section.h"
 #include "runtime/core/errors.h"
 
 namespace aeroblocks::blocks {
@@ -23,24 +24,29 @@ BlockSchema Structure2Dof::schema() {
       "Q = {-L, M_pitch}, delta trailing-edge flap positive trailing-edge down (rad).";
   auto ref = [](const char* name) { return std::string("/structure/") + name + "/value"; };
   s.params = {
-      number_param("m", "plunging mass", "kg") | above(0.0) | from_reference(ref("m")),
+      number_param("m", "plunging mass", "kg") | above(0.0) | from_reference(ref("m")) | with_default(nullptr),
       number_param("S_htheta", "static unbalance (mass coupling h-theta)", "kg m") |
-          from_reference(ref("S_htheta")),
+          from_reference(ref("S_htheta")) | with_default(nullptr),
       number_param("I_theta", "pitch inertia about the pitch axis", "kg m^2") | above(0.0) |
-          from_reference(ref("I_theta")),
+          from_reference(ref("I_theta")) | with_default(nullptr),
       number_param("omega_h", "uncoupled plunge natural frequency", "rad/s") | above(0.0) |
-          from_reference(ref("omega_h")),
+          from_reference(ref("omega_h")) | with_default(nullptr),
       number_param("omega_theta", "uncoupled pitch natural frequency", "rad/s") | above(0.0) |
-          from_reference(ref("omega_theta")),
+          from_reference(ref("omega_theta")) | with_default(nullptr),
       number_param("zeta_h", "plunge structural damping ratio", "-") | at_least(0.0) |
-          from_reference(ref("zeta_h")),
+          from_reference(ref("zeta_h")) | with_default(nullptr),
       number_param("zeta_theta", "pitch structural damping ratio", "-") | at_least(0.0) |
-          from_reference(ref("zeta_theta")),
+          from_reference(ref("zeta_theta")) | with_default(nullptr),
       number_param("S_hdelta", "flap inertial coupling on plunge (Mc = -[S_hdelta; S_thetadelta])",
                    "kg m") |
-          from_reference(ref("S_hdelta")),
+          from_reference(ref("S_hdelta")) | with_default(nullptr),
       number_param("S_thetadelta", "flap inertial coupling on pitch", "kg m^2") |
-          from_reference(ref("S_thetadelta")),
+          from_reference(ref("S_thetadelta")) | with_default(nullptr),
+      json_param("section",
+                 "nondimensional typical section instead of m ... zeta_theta: {mu, x_alpha, r_alpha2, omega_ratio, "
+                 "zeta_h, zeta_alpha, b, omega_alpha, rho or m} (docs/blocks.md, Typical section); S_hdelta and "
+                 "S_thetadelta then default to 0") |
+          with_default(nullptr),
       number_param("h0", "initial plunge", "m") | with_default(0.0),
       number_param("theta0", "initial pitch", "rad") | with_default(0.0),
       number_param("hdot0", "initial plunge rate", "m/s") | with_default(0.0),
@@ -70,15 +76,27 @@ BlockSchema Structure2Dof::schema() {
 Structure2Dof::Structure2Dof(const BlockConfig& config)
     : Block("aeroservo.structure_2dof"), file_(config.params.environment().file), id_(config.id) {
   const auto& p = config.params;
-  const double m = p.number("m"), s_ht = p.number("S_htheta"), i_t = p.number("I_theta");
-  const double wh = p.number("omega_h"), wt = p.number("omega_theta");
+  const bool by_section = !p.json_value("section").is_null();
+  double m, s_ht, i_t, wh, wt, zh, zt;
+  if (by_section) {
+    refuse_with_section(p, {"m", "S_htheta", "I_theta", "omega_h", "omega_theta", "zeta_h", "zeta_theta"});
+    const TypicalSection s = read_section(p, {"x_alpha", "r_alpha2", "omega_ratio"});
+    m = s.mass(), s_ht = s.static_unbalance(), i_t = s.pitch_inertia();
+    wh = s.omega_h(), wt = s.omega_alpha, zh = s.zeta_h, zt = s.zeta_alpha;
+  } else {
+    m = p.number("m"), s_ht = p.number("S_htheta"), i_t = p.number("I_theta");
+    wh = p.number("omega_h"), wt = p.number("omega_theta"), zh = p.number("zeta_h"), zt = p.number("zeta_theta");
+  }
   mass_ << m, s_ht, s_ht, i_t;
   if (m * i_t - s_ht * s_ht <= 0.0) {
-    p.fail("S_htheta", "the mass matrix is not positive definite: need S_htheta^2 < m I_theta");
+    p.fail(by_section ? "section" : "S_htheta",
+           by_section ? "the mass matrix is not positive definite: need x_alpha^2 < r_alpha2"
+                      : "the mass matrix is not positive definite: need S_htheta^2 < m I_theta");
   }
-  damping_ << 2.0 * m * p.number("zeta_h") * wh, 0.0, 0.0, 2.0 * i_t * p.number("zeta_theta") * wt;
+  damping_ << 2.0 * m * zh * wh, 0.0, 0.0, 2.0 * i_t * zt * wt;
   stiffness_ << m * wh * wh, 0.0, 0.0, i_t * wt * wt;
-  flap_inertia_ << -p.number("S_hdelta"), -p.number("S_thetadelta");
+  auto flap = [&](const char* name) { return by_section && !p.given(name) ? 0.0 : p.number(name); };
+  flap_inertia_ << -flap("S_hdelta"), -flap("S_thetadelta");
   has_added_mass_port_ = p.boolean("added_mass_port");
 
   declare_input("Q", 2);

@@ -170,6 +170,12 @@ Params::Params(const std::vector<ParamDecl>& decls, const nlohmann::json& values
       given_.push_back(d.name);
     } else if (d.default_value) {
       value = *d.default_value;
+      // A null default makes any parameter optional: absent, the block asks given() and
+      // reads another description instead (a typical section's "section" object).
+      if (value.is_null() && d.kind != ParamKind::kJson) {
+        resolved_[d.name] = nullptr;
+        continue;
+      }
     } else {
       std::string hint = d.reference_path.empty() ? "" : " (or give \"reference\": \"bact\")";
       fail(d.name, std::string("missing required parameter (") + to_string(d.kind) +
@@ -307,8 +313,12 @@ bool Params::given(const std::string& name) const {
 }
 
 double Params::number(const std::string& name) const {
-  decl(name);
-  return resolved_.at(name).get<double>();
+  const ParamDecl& d = decl(name);
+  const auto& v = resolved_.at(name);
+  if (v.is_null())
+    fail(name, std::string("missing required parameter (number") + (d.unit.empty() ? "" : ", " + d.unit) + ")" +
+                   (d.reference_path.empty() ? "" : " (or give \"reference\": \"bact\")"));
+  return v.get<double>();
 }
 
 int Params::integer(const std::string& name) const {
