@@ -11,6 +11,7 @@
 #include "analysis/diagram_source.h"
 #include "analysis/flutter.h"
 #include "analysis/linearize.h"
+#include "analysis/simulated_flutter.h"
 #include "editor-cli/commands.h"
 #include "editor-cli/progress.h"
 #include "runtime/core/errors.h"
@@ -127,10 +128,15 @@ void run_linearize(const LinearizeCli& o) {
 // ---------------------------------------------------------------- flutter
 struct FlutterCli {
   CommonOptions common;
-  std::string sweep = "V=20:160:0.25";
+  std::vector<std::string> sweeps;  // empty: V=20:160:0.25
   std::string out;
   bool direct = false;
   bool quiet = false;
+  // --method simulate (analysis/simulated_flutter.h)
+  std::string method = "linear";
+  std::vector<std::string> disturbance, signals;
+  double record = 0.0, sample_period = 0.0, order_tolerance = 1e-5;
+  int threads = 0;
 };
 
 void print_crossings(const FlutterResult& r, std::ostream& out) {
@@ -162,9 +168,15 @@ void print_crossings(const FlutterResult& r, std::ostream& out) {
   }
 }
 
+void run_simulated_flutter(const FlutterCli& o);
+
 void run_flutter(const FlutterCli& o) {
+  if (o.method == "simulate") return run_simulated_flutter(o);
   auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.common.diagram));
-  const SweepSpec sweep = parse_sweep(o.sweep);
+  if (o.sweeps.size() > 1)
+    throw InputError(ErrorLocation{o.common.diagram, "", "--sweep"},
+                     "the linear method sweeps one parameter; a second --sweep (Mach) needs --method simulate");
+  const SweepSpec sweep = parse_sweep(o.sweeps.empty() ? "V=20:160:0.25" : o.sweeps.front());
   FlutterOptions f;
   f.parameter = sweep.name;
   f.values = sweep.values;
@@ -201,6 +213,105 @@ void run_flutter(const FlutterCli& o) {
   std::cout << "modes:\n";
   for (int m : r.reported) std::cout << "  " << r.modes[m].column << ": " << r.modes[m].name << "\n";
   print_crossings(r, std::cout);
+  for (const auto& w : written) std::cout << "wrote " << w << "\n";
+}
+
+// The V-g / V-f tables and plot of one simulated sweep, as the linear method writes them.
+void write_flutter_outputs(const FlutterResult& r, const std::string& title, const fs::path& dir,
+                           std::vector<std::string>& written) {
+  r.write_tables(dir);
+  for (const char* name : {"v_g.csv", "v_omega.csv", "eigenvalues.csv", "summary.csv", "flutter.json"})
+    written.push_back((dir / name).string());
+  std::vector<Curve> curves;
+  for (int m : r.reported) {
+    Curve c{r.modes[m].name, r.tracks.p, {}, {}, ""};
+    for (std::size_t k = 0; k < r.tracks.p.size(); ++k) {
+      c.g.push_back(r.g(m, k));
+      c.f.push_back(frequency_hz(r.tracks.lambda[m][k]));
+    }
+    curves.push_back(std::move(c));
+  }
+  std::vector<std::pair<std::string, double>> markers;
+  for (const auto& c : r.crossings)
+    markers.emplace_back(std::string(c.direction < 0 ? "stable again " : "flutter ") + r.parameter + " = " + significant(c.value, 6),
+                         c.value);
+  render_vg(title, r.parameter_key, curves, markers, dir / "flutter", written);
+}
+
+void run_simulated_flutter(const FlutterCli& o) {
+  auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.common.diagram));
+  if (o.sweeps.empty() || o.sweeps.size() > 2)
+    throw InputError(ErrorLocation{o.common.diagram, "", "--sweep"},
+                     "--method simulate takes --sweep V=FROM:TO:STEP and optionally a second --sweep Mach=...");
+  SimulatedFlutterOptions f;
+  const SweepSpec sweep = parse_sweep(o.sweeps[0]);
+  f.parameter = sweep.name;
+  f.values = sweep.values;
+  if (o.sweeps.size() == 2) {
+    const SweepSpec mach = parse_sweep(o.sweeps[1]);
+    f.mach_parameter = mach.name;
+    f.mach_values = mach.values;
+  }
+  f.overrides = resolved_sets(*source, o.common.sets);
+  f.disturbance = resolved_sets(*source, o.disturbance);
+  f.record = o.record;
+  f.sample_period = o.sample_period;
+  f.signals = o.signals;
+  f.pencil.order_tolerance = o.order_tolerance;
+  f.threads = o.threads;
+  const SimulatedFlutter s = simulate_flutter(source, f);
+  const fs::path dir = o.out.empty() ? fs::path("out") / (fs::path(o.common.diagram).stem().string() + "_flutter") : fs::path(o.out);
+  std::vector<std::string> written;
+  fs::create_directories(dir);
+  s.write_points(dir / "points.csv");
+  written.push_back((dir / "points.csv").string());
+  const bool several = s.mach_values.size() > 1;
+  for (std::size_t i = 0; i < s.results.size(); ++i) {
+    const fs::path sub = several ? dir / (s.mach_parameter + "_" + significant(s.mach_values[i], 6)) : dir;
+    write_flutter_outputs(s.results[i], source->spec().name + ": V-g and V-omega (simulated" +
+                                            (several ? ", " + s.mach_parameter + " = " + significant(s.mach_values[i], 6) : "") + ")",
+                          sub, written);
+  }
+  if (several) {
+    s.write_boundary(dir / "boundary.csv");
+    written.push_back((dir / "boundary.csv").string());
+    if (plot::available()) {
+      plot::Figure fig;
+      fig.title = source->spec().name + ": flutter boundary (simulated)";
+      fig.x_label = s.mach_key;
+      plot::Panel p{"first flutter onset", s.parameter_key, {}, {}, {}};
+      plot::Series line{"flutter", {}, {}, "#c03030"};
+      for (std::size_t i = 0; i < s.results.size(); ++i) {
+        const Crossing* c = s.results[i].first_flutter();
+        line.x.push_back(s.mach_values[i]);
+        line.y.push_back(c ? c->value : NAN);
+      }
+      p.series.push_back(line);
+      fig.panels = {p};
+      for (const char* ext : {".png", ".svg"}) {
+        fs::path path = dir / "boundary";
+        path += ext;
+        plot::render(fig, path);
+        written.push_back(path.string());
+      }
+    }
+  }
+  if (!s.all_ok()) {
+    for (const auto& w : written) std::cerr << "wrote " << w << "\n";
+    s.throw_failure();
+  }
+  if (o.quiet) return;
+  std::cout << s.file << ": " << s.points.size() << " simulated points of " << s.parameter << " (" << s.parameter_key << ")";
+  if (several) std::cout << " at " << s.mach_values.size() << " values of " << s.mach_parameter << " (" << s.mach_key << ")";
+  std::cout << " in " << significant(s.seconds, 3) << " s on " << s.threads << " thread(s); " << s.results.front().structure << "\n";
+  std::cout << "damping " << s.results.front().damping_definition << "\n";
+  for (std::size_t i = 0; i < s.results.size(); ++i) {
+    const FlutterResult& r = s.results[i];
+    if (several) std::cout << s.mach_parameter << " = " << significant(s.mach_values[i], 6) << ":\n";
+    std::cout << "modes:\n";
+    for (int m : r.reported) std::cout << "  " << r.modes[m].column << ": " << r.modes[m].name << "\n";
+    print_crossings(r, std::cout);
+  }
   for (const auto& w : written) std::cout << "wrote " << w << "\n";
 }
 
@@ -387,7 +498,27 @@ void add_analysis_commands(CLI::App& app) {
     auto o = std::make_shared<FlutterCli>();
     auto* cmd = app.add_subcommand("flutter", "eigenvalues versus a parameter, tracked modes, V-g/V-omega, flutter speed");
     add_common(cmd, o->common, "equilibrium");
-    cmd->add_option("--sweep", o->sweep, "NAME=FROM:TO:STEP (or NAME=v1,v2,...)")->capture_default_str();
+    cmd->add_option("--sweep", o->sweeps,
+                    "NAME=FROM:TO:STEP (or NAME=v1,v2,...); default V=20:160:0.25. With --method simulate a second "
+                    "--sweep (Mach=...) gives one crossing per value and the flutter boundary");
+    cmd->add_option("--method", o->method,
+                    "linear (eigenvalues of the linearized diagram) or simulate (runs at every point, matrix pencil "
+                    "identification of the response; docs/analysis.md)")
+        ->check(CLI::IsMember({"linear", "simulate"}))
+        ->capture_default_str();
+    cmd->add_option("--disturbance", o->disturbance,
+                    "simulate: NAME=VALUE initial condition on top of the diagram's (e.g. wing.theta0=0.001; repeatable)");
+    cmd->add_option("--record", o->record, "simulate: seconds simulated per point (default: the diagram's time span)");
+    cmd->add_option("--sample-period", o->sample_period,
+                    "simulate: sample period of the identification (default: the record over 800 samples, a multiple of "
+                    "the discrete rates and the output period)");
+    cmd->add_option("--signal", o->signals, "simulate: recorded signals identified together (default: the first record entry's)")
+        ->delimiter(',');
+    cmd->add_option("--order-tolerance", o->order_tolerance,
+                    "simulate: model order = singular values above this times the largest")
+        ->capture_default_str();
+    cmd->add_option("--threads", o->threads, "simulate: threads (0: the available cores; does not change the result)")
+        ->capture_default_str();
     cmd->add_option("--out", o->out, "output folder (default out/<diagram>_flutter)");
     cmd->add_flag("--direct", o->direct, "re-linearize at every value (no polynomial model of A)");
     cmd->add_flag("--quiet", o->quiet, "no summary on standard output");

@@ -111,6 +111,39 @@ TEST(AnalysisCli, DigitalLoopLinearizesInDiscreteTimeAndHasAFlutterSpeed) {
   EXPECT_NE(o.out.find("flutter at V = 125."), std::string::npos) << o.out;
 }
 
+// Flutter by simulation through the command line: the linear method's files and line format,
+// a Mach sweep's boundary, and its bad input (exit 2, the option named, points.csv kept).
+TEST(AnalysisCli, SimulatedFlutterWritesTheLinearMethodsFilesAndLine) {
+  const fs::path dir = fs::temp_directory_path() / ("aeroblocks_simulate_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  auto o = run("flutter " + kDiagrams + "bact_open_loop.json --method simulate --sweep V=100:116:4 --record 3 --out " +
+               dir.string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("flutter at V = 108."), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("  V = 108."), std::string::npos) << o.out;  // the flight summary line
+  for (const char* f : {"v_g.csv", "v_omega.csv", "summary.csv", "flutter.json", "points.csv"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  const auto j = nlohmann::json::parse(slurp(dir / "flutter.json"));
+  EXPECT_NEAR(j["flutter_value"].get<double>(), 108.66, 0.005 * 108.66);
+  const std::string vg = slurp(dir / "v_g.csv");
+  EXPECT_EQ(std::count(vg.begin(), vg.end(), '\n'), 6);  // header + 5 points
+
+  // Bad input: an unknown method, nothing to identify, a second sweep for the linear method.
+  o = run("flutter " + kDiagrams + "bact_open_loop.json --method simulated --sweep V=100:116:4");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("--method"), std::string::npos) << o.err;
+  fs::remove_all(dir);
+  o = run("flutter " + kDiagrams + "bact_open_loop.json --method simulate --sweep V=100:116:4 --record 3 --disturbance theta0=0 --out " +
+          dir.string());
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("--disturbance"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("5 of 5 points failed"), std::string::npos) << o.err;
+  EXPECT_NE(slurp(dir / "points.csv").find("failed"), std::string::npos);  // what was computed is kept
+  o = run("flutter " + kDiagrams + "bact_open_loop.json --sweep V=100:116:4 --sweep Mach=0.5,0.6");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("--method simulate"), std::string::npos) << o.err;
+}
+
 TEST(AnalysisCli, BadInputExitsWithCodeTwoAndNamesTheProblem) {
   auto o = run("linearize " + kDiagrams + "bact_digital_pi.json --discrete refuse");
   EXPECT_EQ(o.code, 2);
