@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <numeric>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -113,7 +114,7 @@ std::vector<double> resample(const SimulationResult& r, int column, double start
 }
 
 void run_point(const DiagramSource& source, const Plan& plan, const SimulatedFlutterOptions& o,
-               const std::vector<Override>& overrides, SimulatedPoint& point) {
+               const std::vector<Override>& overrides, std::size_t index, SimulatedPoint& point) {
   const auto t0 = Clock::now();
   auto fail = [&](const std::string& why, const std::string& option) {
     point.ok = false;
@@ -137,6 +138,18 @@ void run_point(const DiagramSource& source, const Plan& plan, const SimulatedFlu
       if (!std::isfinite(v))
         return fail("the record of '" + s + "' is not finite over the identification window (the run ended early or diverged)",
                     "--record");
+  }
+  if (std::isfinite(o.noise_snr_db)) {
+    // Seeded by the point's index, so the noise is the same for any thread count.
+    std::mt19937_64 rng(o.noise_seed * 1000003ull + index);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (auto& c : channels) {
+      double rms = 0.0;
+      for (double v : c) rms += v * v;
+      rms = std::sqrt(rms / static_cast<double>(c.size()));
+      const double sigma = rms * std::pow(10.0, -o.noise_snr_db / 20.0);
+      for (double& v : c) v += sigma * normal(rng);
+    }
   }
   bool moves = false;
   for (const auto& c : channels)
@@ -316,7 +329,7 @@ SimulatedFlutter simulate_flutter(std::shared_ptr<const DiagramSource> source, c
     for (std::size_t i = next++; i < out.points.size(); i = next++) {
       SimulatedPoint& p = out.points[i];
       try {
-        run_point(*source, plan, o, overrides_at(p.mach, p.value, &plan), p);
+        run_point(*source, plan, o, overrides_at(p.mach, p.value, &plan), i, p);
       } catch (const std::exception& e) {  // a block's RunError: this point fails, the others go on
         p.ok = false;
         p.error = e.what();
@@ -343,8 +356,10 @@ SimulatedFlutter simulate_flutter(std::shared_ptr<const DiagramSource> source, c
     find_simulated_crossings(r);
     std::string disturbance;
     for (const auto& d : o.disturbance) disturbance += (disturbance.empty() ? "" : ", ") + d.name + " = " + d.value;
+    const std::string noise =
+        std::isfinite(o.noise_snr_db) ? " with white noise at " + significant(o.noise_snr_db, 3) + " dB SNR" : "";
     r.structure = "simulated from the diagram's initial condition" +
-                  (disturbance.empty() ? std::string() : " with " + disturbance) + "; matrix pencil on " + join(plan.signals) +
+                  (disturbance.empty() ? std::string() : " with " + disturbance) + "; matrix pencil on " + join(plan.signals) + noise +
                   ", " + std::to_string(plan.samples) + " samples every " + significant(plan.sample_period, 4) +
                   " s over " + significant(plan.record, 4) + " s; crossings by linear interpolation of g";
     r.seconds = seconds_since(t0);

@@ -10,6 +10,7 @@
 // same way whatever the thread count, so the results are identical for any count.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -36,6 +37,11 @@ struct SimulatedFlutterOptions {
   double min_amplitude = 1e-3;          // oscillatory poles kept: residue above this times the largest
   double min_periods = 2.0;             // the record must hold this many periods of every kept mode
   int threads = 0;                      // 0: the available cores
+  // White noise added to the recorded signals before identification, at this signal-to-noise
+  // ratio (dB, per channel; infinite: none), seeded per point: a robustness check of a verdict
+  // and the way docs/analysis.md measures the method's sensitivity to noise.
+  double noise_snr_db = INFINITY;
+  unsigned noise_seed = 1;
 };
 
 // One simulated point.

@@ -135,7 +135,7 @@ struct FlutterCli {
   // --method simulate (analysis/simulated_flutter.h)
   std::string method = "linear";
   std::vector<std::string> disturbance, signals;
-  double record = 0.0, sample_period = 0.0, order_tolerance = 1e-5;
+  double record = 0.0, sample_period = 0.0, order_tolerance = 1e-5, noise_snr_db = INFINITY;
   int threads = 0;
 };
 
@@ -259,6 +259,7 @@ void run_simulated_flutter(const FlutterCli& o) {
   f.signals = o.signals;
   f.pencil.order_tolerance = o.order_tolerance;
   f.threads = o.threads;
+  f.noise_snr_db = o.noise_snr_db;
   const SimulatedFlutter s = simulate_flutter(source, f);
   const fs::path dir = o.out.empty() ? fs::path("out") / (fs::path(o.common.diagram).stem().string() + "_flutter") : fs::path(o.out);
   std::vector<std::string> written;
@@ -517,6 +518,8 @@ void add_analysis_commands(CLI::App& app) {
     cmd->add_option("--order-tolerance", o->order_tolerance,
                     "simulate: model order = singular values above this times the largest")
         ->capture_default_str();
+    cmd->add_option("--noise", o->noise_snr_db,
+                    "simulate: add seeded white noise at this signal-to-noise ratio (dB) before identifying (a robustness check)");
     cmd->add_option("--threads", o->threads, "simulate: threads (0: the available cores; does not change the result)")
         ->capture_default_str();
     cmd->add_option("--out", o->out, "output folder (default out/<diagram>_flutter)");
