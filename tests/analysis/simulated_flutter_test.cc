@@ -65,10 +65,17 @@ TEST(SimulatedFlutter, OpenLoopAgreesWithTheLinearMethod) {
   }
 }
 
-TEST(SimulatedFlutter, ResultsAreIdenticalForOneAndTwoThreads) {
+TEST(SimulatedFlutter, ResultsAreIdenticalForOneAndTwoThreadsAlsoWithNoise) {
   const auto source = load("diagrams/bact_open_loop.json");
-  const SimulatedFlutter one = simulate_flutter(source, open_loop_options(1));
-  const SimulatedFlutter two = simulate_flutter(source, open_loop_options(2));
+  // With seeded noise at 40 dB (the noise floor of the singular values below 1e-2).
+  SimulatedFlutterOptions o1 = open_loop_options(1), o2 = open_loop_options(2);
+  o1.noise_snr_db = o2.noise_snr_db = 40.0;
+  o1.pencil.order_tolerance = o2.pencil.order_tolerance = 1e-2;
+  const SimulatedFlutter one = simulate_flutter(source, o1);
+  const SimulatedFlutter two = simulate_flutter(source, o2);
+  ASSERT_TRUE(one.all_ok());
+  ASSERT_NE(one.results[0].first_flutter(), nullptr);
+  EXPECT_NEAR(one.results[0].first_flutter()->value, 108.66, 0.005 * 108.66);
   EXPECT_EQ(one.threads, 1);
   EXPECT_EQ(two.threads, 2);
   ASSERT_EQ(one.points.size(), two.points.size());
