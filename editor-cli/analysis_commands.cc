@@ -176,6 +176,12 @@ void run_flutter(const FlutterCli& o) {
   if (o.sweeps.size() > 1)
     throw InputError(ErrorLocation{o.common.diagram, "", "--sweep"},
                      "the linear method sweeps one parameter; a second --sweep (Mach) needs --method simulate");
+  for (const auto& [given, option] : {std::pair{!o.disturbance.empty(), "--disturbance"}, {o.record != 0.0, "--record"},
+                                      {o.sample_period != 0.0, "--sample-period"}, {!o.signals.empty(), "--signal"},
+                                      {std::isfinite(o.noise_snr_db), "--noise"}})
+    if (given)
+      throw InputError(ErrorLocation{o.common.diagram, "", option},
+                       std::string(option) + " applies to --method simulate; add it, or remove " + option);
   const SweepSpec sweep = parse_sweep(o.sweeps.empty() ? "V=20:160:0.25" : o.sweeps.front());
   FlutterOptions f;
   f.parameter = sweep.name;

@@ -142,6 +142,9 @@ TEST(AnalysisCli, SimulatedFlutterWritesTheLinearMethodsFilesAndLine) {
   o = run("flutter " + kDiagrams + "bact_open_loop.json --sweep V=100:116:4 --sweep Mach=0.5,0.6");
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("--method simulate"), std::string::npos) << o.err;
+  o = run("flutter " + kDiagrams + "bact_open_loop.json --sweep V=100:116:4 --record 3");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("--record applies to --method simulate"), std::string::npos) << o.err;
 }
 
 TEST(AnalysisCli, BadInputExitsWithCodeTwoAndNamesTheProblem) {
