@@ -117,6 +117,7 @@ void run_point(const DiagramSource& source, const Plan& plan, const SimulatedFlu
                const std::vector<Override>& overrides, std::size_t index, SimulatedPoint& point) {
   const auto t0 = Clock::now();
   auto fail = [&](const std::string& why, const std::string& option) {
+    point.seconds = seconds_since(t0);
     point.ok = false;
     point.error = why;
     point.error_option = option;
