@@ -91,7 +91,7 @@ CfdEuler2d::CfdEuler2d(const BlockConfig& config) : Block("aero.cfd_euler2d"), i
   if (!p.json_value("section").is_null()) {
     refuse_with_section(p, {"V", "rho", "Mach", "c", "S", "x_pitch_axis"});
     const TypicalSection s = read_section(p, {"a", "speed_index", "Mach"});
-    if (s.mach > 0.95) p.fail("section", "member 'Mach' must be at most 0.95, got " + std::to_string(s.mach));
+    if (s.mach > 0.95) p.fail("section", "member 'Mach' must be at most 0.95, got " + significant(s.mach, 10));
     v_ = s.airspeed(), rho_ = s.rho, chord_ = s.chord(), area_ = chord_, flow_.mach = s.mach;
     x_pitch_axis = s.pitch_axis_over_chord();
   } else {

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "runtime/core/number_text.h"
 #include "runtime/core/params.h"
 
 namespace aeroblocks::blocks {
@@ -129,7 +130,7 @@ inline TypicalSection read_section(const Params& p, const std::vector<std::strin
     return number(name);
   };
   auto positive = [&](const std::string& name, double v) {
-    if (!(v > 0.0)) p.fail(field, "member '" + name + "' must be > 0, got " + std::to_string(v));
+    if (!(v > 0.0)) p.fail(field, "member '" + name + "' must be > 0, got " + significant(v, 10));
     return v;
   };
   TypicalSection s;
