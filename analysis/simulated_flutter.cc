@@ -10,6 +10,8 @@
 #include <sstream>
 #include <thread>
 
+#include "analysis/point_map.h"
+
 #include "runtime/core/errors.h"
 #include "runtime/core/number_text.h"
 #include "runtime/core/params.h"
@@ -277,6 +279,54 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
+// A point as the numbers map_points carries between processes: what tracking, the tables and
+// the failure message need (the poles kept, their dominant signals, the flight condition, the
+// fit's order and residual); the error as "OPTION<tab>MESSAGE".
+PointResult pack_point(const SimulatedPoint& p) {
+  PointResult r;
+  r.ok = p.ok;
+  r.error = p.error_option + "\t" + p.error;
+  r.values = {p.seconds,
+              static_cast<double>(p.identification.order),
+              static_cast<double>(p.identification.samples),
+              p.identification.sample_period,
+              p.identification.fit_residual,
+              p.flight.known ? 1.0 : 0.0,
+              p.flight.V,
+              p.flight.rho,
+              p.flight.speed_of_sound,
+              p.flight.semichord,
+              static_cast<double>(p.modes.size())};
+  for (std::size_t m = 0; m < p.modes.size(); ++m)
+    r.values.insert(r.values.end(), {p.modes[m].real(), p.modes[m].imag(), static_cast<double>(p.dominant[m])});
+  return r;
+}
+
+void unpack_point(const PointResult& r, SimulatedPoint& p) {
+  p.ok = r.ok;
+  const auto tab = r.error.find('\t');
+  p.error_option = tab == std::string::npos ? "" : r.error.substr(0, tab);
+  p.error = tab == std::string::npos ? r.error : r.error.substr(tab + 1);
+  if (r.values.size() < 11) return;  // the point threw before it had numbers
+  p.seconds = r.values[0];
+  p.identification.order = static_cast<int>(r.values[1]);
+  p.identification.samples = static_cast<int>(r.values[2]);
+  p.identification.sample_period = r.values[3];
+  p.identification.fit_residual = r.values[4];
+  p.flight.known = r.values[5] != 0.0;
+  p.flight.V = r.values[6];
+  p.flight.rho = r.values[7];
+  p.flight.speed_of_sound = r.values[8];
+  p.flight.semichord = r.values[9];
+  const auto modes = static_cast<std::size_t>(r.values[10]);
+  p.modes.clear();
+  p.dominant.clear();
+  for (std::size_t m = 0; m < modes && 11 + 3 * m + 2 < r.values.size(); ++m) {
+    p.modes.emplace_back(r.values[11 + 3 * m], r.values[12 + 3 * m]);
+    p.dominant.push_back(static_cast<int>(r.values[13 + 3 * m]));
+  }
+}
+
 }  // namespace
 
 bool SimulatedFlutter::all_ok() const {
@@ -325,22 +375,24 @@ SimulatedFlutter simulate_flutter(std::shared_ptr<const DiagramSource> source, c
     }
   const int available = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   out.threads = std::clamp(o.threads > 0 ? o.threads : available, 1, static_cast<int>(out.points.size()));
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next++; i < out.points.size(); i = next++) {
-      SimulatedPoint& p = out.points[i];
-      try {
-        run_point(*source, plan, o, overrides_at(p.mach, p.value, &plan), i, p);
-      } catch (const std::exception& e) {  // a block's RunError: this point fails, the others go on
-        p.ok = false;
-        p.error = e.what();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < out.threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  // The points on the cores and, under mpirun, across processes (map_points): each point
+  // travels back as numbers, what tracking and the tables need of it.
+  PointMapOptions map_options;
+  map_options.threads = out.threads;
+  const auto results = map_points(
+      out.points.size(),
+      [&](std::size_t i) {
+        SimulatedPoint p = out.points[i];
+        try {
+          run_point(*source, plan, o, overrides_at(p.mach, p.value, &plan), i, p);
+        } catch (const std::exception& e) {  // a block's RunError: this point fails, the others go on
+          p.ok = false;
+          p.error = e.what();
+        }
+        return pack_point(p);
+      },
+      map_options);
+  for (std::size_t i = 0; i < results.size(); ++i) unpack_point(results[i], out.points[i]);
 
   const std::size_t per_mach = o.values.size();
   for (std::size_t i = 0; i < out.mach_values.size(); ++i) {

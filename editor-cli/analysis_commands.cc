@@ -11,6 +11,7 @@
 #include "analysis/diagram_source.h"
 #include "analysis/flutter.h"
 #include "analysis/linearize.h"
+#include "analysis/process_group.h"
 #include "analysis/simulated_flutter.h"
 #include "editor-cli/commands.h"
 #include "editor-cli/progress.h"
@@ -172,6 +173,10 @@ void run_simulated_flutter(const FlutterCli& o);
 
 void run_flutter(const FlutterCli& o) {
   if (o.method == "simulate") return run_simulated_flutter(o);
+  if (analysis::process_group().size > 1)
+    throw InputError(ErrorLocation{o.common.diagram, "", "mpirun"},
+                     "the linear method is one computation, not shared among processes: run it without mpirun, or "
+                     "use --method simulate, whose points mpirun shares out");
   auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.common.diagram));
   if (o.sweeps.size() > 1)
     throw InputError(ErrorLocation{o.common.diagram, "", "--sweep"},
@@ -267,6 +272,8 @@ void run_simulated_flutter(const FlutterCli& o) {
   f.threads = o.threads;
   f.noise_snr_db = o.noise_snr_db;
   const SimulatedFlutter s = simulate_flutter(source, f);
+  // Under mpirun every process has every point; the first one writes and prints.
+  if (!analysis::process_group().primary()) return;
   const fs::path dir = o.out.empty() ? fs::path("out") / (fs::path(o.common.diagram).stem().string() + "_flutter") : fs::path(o.out);
   std::vector<std::string> written;
   fs::create_directories(dir);

@@ -6,6 +6,10 @@ if(TARGET aeroblocks_mpi AND AEROBLOCKS_MPIRUN)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_two_processes.sh ${AEROBLOCKS_MPIRUN} $<TARGET_FILE:aeroblocks>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch)
   set_tests_properties(mpi_sweep_two_processes_match_one PROPERTIES LABELS default TIMEOUT 300)
+  add_test(NAME mpi_simulated_flutter_two_processes_match_one
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/flutter_two_processes.sh ${AEROBLOCKS_MPIRUN} $<TARGET_FILE:aeroblocks>
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch_flutter)
+  set_tests_properties(mpi_simulated_flutter_two_processes_match_one PROPERTIES LABELS default TIMEOUT 300)
 endif()
 add_test(NAME mpi_refused_without_module_or_for_one_computation
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/refusals.sh $<TARGET_FILE:aeroblocks> ${CMAKE_SOURCE_DIR}
