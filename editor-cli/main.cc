@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   cli::add_analysis_commands(app);
   cli::add_loop_commands(app);
   cli::add_compare_commands(app);
+  cli::add_fmi_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -93,6 +93,9 @@ Simulator::Simulator(CompiledDiagram& diagram, SimulationOptions options)
   }
   affine_ = not_lti.empty();
   coupling_ = diagram.coupling_scheme;
+  if (options_.defer_end_hit && coupling_ == CouplingScheme::kStrong)
+    throw InputError(ErrorLocation{spec.file, "", "coupling"},
+                     "the strong coupling scheme iterates intervals that end at hits, which a co-simulation slave leaves to its next step: use staggered or second-order");
   const bool varying_inputs = coupling_ != CouplingScheme::kStaggered;
   if (method == SolverMethod::kAuto)
     method = affine_ && !varying_inputs ? SolverMethod::kExactLti : SolverMethod::kCvodeBdf;
@@ -222,6 +225,18 @@ void Simulator::initialize() {
   tick_ = diagram_.start_tick;
   t_ = diagram_.seconds(tick_);
   context_.outputs_all(t_, context_.x.data());
+  if (options_.defer_end_hit) {
+    // The start's hit, its record included, waits for the first advance_to.
+    if (has_continuous_) {
+      std::copy(context_.x.begin(), context_.x.end(), x_work_.begin());
+      integrator_->reset(t_, x_work_.data());
+      integrator_started_ = true;
+      continuous_outputs(t_, context_.x.data());
+    }
+    next_record_ = tick_;
+    hit_pending_ = true;
+    return;
+  }
   if (const auto due = context_.due_at(tick_)) do_hit(due);
   if (has_continuous_) {
     std::copy(context_.x.begin(), context_.x.end(), x_work_.begin());
@@ -361,25 +376,39 @@ void Simulator::maybe_report_progress() {
 void Simulator::advance_to(Tick end) {
   if (!initialized_) initialize();
   end = std::min(end, diagram_.stop_tick);
+  if (hit_pending_ && tick_ < end) {
+    hit_pending_ = false;
+    complete_step();
+  }
   while (tick_ < end) {
     const Tick hit = std::min(context_.next_hit_after(tick_), end);
     integrate_to(hit);
     tick_ = hit;
     t_ = diagram_.seconds(tick_);
-    if (interval_active_) {
-      apply_coupled_inputs(t_);
-      if (coupling_ == CouplingScheme::kStrong && tick_ == interval_end_ && !end_exchange_interval()) continue;
+    if (options_.defer_end_hit && tick_ == end) {
+      continuous_outputs(t_, context_.x.data());
+      hit_pending_ = true;
+      break;
     }
-    const auto due = context_.due_at(tick_);
-    if (due) do_hit(due);
-    if (record_steps_ || tick_ == next_record_) {
-      if (!due) continuous_outputs(t_, context_.x.data());
-      record(t_);
-      if (tick_ == next_record_) next_record_ += record_period_;
-    }
-    if (due & coupling_mask_) begin_exchange_interval();
-    maybe_report_progress();
+    complete_step();
   }
+}
+
+bool Simulator::complete_step() {
+  if (interval_active_) {
+    apply_coupled_inputs(t_);
+    if (coupling_ == CouplingScheme::kStrong && tick_ == interval_end_ && !end_exchange_interval()) return false;
+  }
+  const auto due = context_.due_at(tick_);
+  if (due) do_hit(due);
+  if (record_steps_ || tick_ == next_record_) {
+    if (!due) continuous_outputs(t_, context_.x.data());
+    record(t_);
+    if (tick_ == next_record_) next_record_ += record_period_;
+  }
+  if (due & coupling_mask_) begin_exchange_interval();
+  maybe_report_progress();
+  return true;
 }
 
 void Simulator::continuous_outputs(double t, const double* x, bool unfrozen) {

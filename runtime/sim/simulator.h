@@ -103,6 +103,12 @@ struct SimulationResult {
 struct SimulationOptions {
   // Called now and then (about 10 times a second of wall time) with the simulated time.
   std::function<void(double t, double stop)> progress;
+  // Co-simulation slave (an exported FMU): the sample hit at the end of advance_to(end), and
+  // the one at the start in initialize(), are left pending and processed at the start of the
+  // next advance_to, so that inputs set between two calls are those that hit sees. The
+  // signals after advance_to(end) are those just before the hit at end. Not with strong
+  // coupling (its intervals end at hits).
+  bool defer_end_hit = false;
 };
 
 class Simulator final : private OdeSystem {
@@ -134,6 +140,9 @@ class Simulator final : private OdeSystem {
   bool affine_in_state() const override { return affine_; }
 
   void integrate_to(Tick hit);
+  // Everything after integrating to a hit: its discrete updates, record, coupling interval.
+  // False when the strong scheme rolled the interval back.
+  bool complete_step();
   void do_hit(std::uint64_t due);
   // Coupling (docs/semantics.md): continuous outputs with the coupled blocks' outputs set to
   // their value over the exchange interval at t; the interval's start (after its hit is
@@ -193,6 +202,7 @@ class Simulator final : private OdeSystem {
     long sample_hits = 0, critical_hits = 0, events = 0, rows = 0;
   } checkpoint_;
   bool initialized_ = false;
+  bool hit_pending_ = false;  // defer_end_hit: complete_step() not yet run at tick_
   bool integrator_started_ = false;
   bool finished_ = false;
 };
