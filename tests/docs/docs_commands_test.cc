@@ -259,7 +259,8 @@ TEST_P(DocsCommands, EveryCommandShownSucceedsAndPrintsWhatThePageQuotes) { run_
 INSTANTIATE_TEST_SUITE_P(Pages, DocsCommands,
                          ::testing::Values("README.md", "docs/analysis.md", "docs/aeroservo.md", "docs/blocks.md",
                                            "docs/cfd.md", "docs/compare.md", "docs/performance.md",
-                                           "docs/semantics.md", "docs/python.md", "docs/bact_model.md"),
+                                           "docs/semantics.md", "docs/python.md", "docs/bact_model.md",
+                                           "docs/fmi.md"),
                          [](const auto& info) {
                            std::string name = fs::path(info.param).stem().string();
                            std::replace(name.begin(), name.end(), '.', '_');

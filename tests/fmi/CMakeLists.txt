@@ -12,7 +12,7 @@ endforeach()
 
 aeroblocks_add_test(fmi_tests fmi_test.cc LIBS aeroblocks_fmi aeroblocks_allocation_counter)
 target_compile_definitions(fmi_tests PRIVATE
-  "FMI_TEST_DATA=\"${CMAKE_CURRENT_SOURCE_DIR}/data\""
+  "FMI_TEST_DATA=\"${CMAKE_SOURCE_DIR}/diagrams/fmi\""
   "FMI_STUB_FAILING=\"$<TARGET_FILE:fmi_stub_failing>\""
   "FMI_STUB_MISSING=\"$<TARGET_FILE:fmi_stub_missing>\"")
 add_dependencies(fmi_tests aeroblocks aeroblocks_fmu fmi_stub_failing fmi_stub_missing)

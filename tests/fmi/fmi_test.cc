@@ -1,6 +1,6 @@
 // FMI 2.0 export and import (docs/fmi.md). The independent check is the diagram itself: the
 // plant exported as an FMU and stepped by fmi.cosim must give the bits of the same plant run in
-// process behind the same 200 Hz sampling (tests/fmi/data/reference.json).
+// process behind the same 200 Hz sampling (diagrams/fmi/reference.json).
 #include <dlfcn.h>
 #include <sys/wait.h>
 
