@@ -3,7 +3,7 @@ file(GLOB AEROBLOCKS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_executable(aeroblocks ${AEROBLOCKS_CLI_SOURCES})
 set_target_properties(aeroblocks PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(aeroblocks PRIVATE aeroblocks_blocks aeroblocks_runtime CLI11::CLI11)
-foreach(lib aeroblocks_plot aeroblocks_cosim aeroblocks_analysis aeroblocks_cfd aeroblocks_fmi)
+foreach(lib aeroblocks_plot aeroblocks_cosim aeroblocks_analysis aeroblocks_cfd aeroblocks_fmi aeroblocks_hdf5)
   if(TARGET ${lib})
     target_link_libraries(aeroblocks PRIVATE ${lib})
   endif()

@@ -12,6 +12,9 @@
 #include "runtime/core/registry.h"
 #include "runtime/graph/compiler.h"
 #include "runtime/sim/simulator.h"
+#ifdef AEROBLOCKS_HAVE_HDF5
+#include "results/hdf5_results.h"
+#endif
 
 
 namespace aeroblocks::cli {
@@ -44,6 +47,10 @@ void run_diagram(const RunOptions& o) {
   for (const auto& w : diagram->warnings)
     if (!o.quiet) std::cerr << "warning: " << w << "\n";
   const fs::path out = o.out.empty() ? fs::path("out") / (fs::path(o.diagram).stem().string() + ".csv") : fs::path(o.out);
+#ifndef AEROBLOCKS_HAVE_HDF5
+  if (out.extension() == ".h5")
+    throw InputError(ErrorLocation{"", "", "--out"}, "this aeroblocks was built without HDF5 (Debian libhdf5-dev): write a .csv");
+#endif
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
 
   ProgressBar bar("run " + fs::path(o.diagram).filename().string());
@@ -56,10 +63,17 @@ void run_diagram(const RunOptions& o) {
   Simulator sim(*diagram, options);
   SimulationResult result = sim.run();
   bar.done();
-  write_csv(result, out);
   std::vector<std::string> given = o.sets;
   if (o.stop_given) given.push_back("time.stop=" + std::to_string(o.stop));
-  write_run_metadata(out, o.diagram, given, result);
+  if (out.extension() == ".h5") {
+    // HDF5 (results/hdf5_results.h): the signals, units and the run's context in one file.
+#ifdef AEROBLOCKS_HAVE_HDF5
+    results::write_hdf5(result, {kVersion, o.diagram, file_hash(o.diagram), given}, out);
+#endif
+  } else {
+    write_csv(result, out);
+    write_run_metadata(out, o.diagram, given, result);
+  }
   const auto& s = result.stats;
   if (!o.quiet) {
     std::cout << "wrote " << out.string() << " (" << result.rows() << " rows, " << result.columns.size() - 1
@@ -113,7 +127,7 @@ void add_run_commands(CLI::App& app) {
   auto* run = app.add_subcommand("run", "run a diagram and write its recorded signals to CSV");
   run->add_option("diagram", options->diagram, "diagram JSON file")->required()->check(CLI::ExistingFile);
   run->add_option("--set", options->sets, "NAME=VALUE: a diagram parameter, BLOCK.PARAM, time.stop, solver.rtol ...");
-  run->add_option("--out", options->out, "CSV file (default out/<diagram>.csv)");
+  run->add_option("--out", options->out, "CSV file (default out/<diagram>.csv), or an HDF5 file NAME.h5 with the run's context inside");
   run->add_option("--stop", options->stop, "stop time in seconds (overrides time.stop)")
       ->each([options](const std::string&) { options->stop_given = true; });
   auto* plot_option = run->add_option("--plot", options->plot,
