@@ -18,6 +18,9 @@ pybind11_add_module(aeroblocks_python MODULE aeroblocks_module.cc)
 set_target_properties(aeroblocks_python PROPERTIES OUTPUT_NAME _aeroblocks
   LIBRARY_OUTPUT_DIRECTORY ${AEROBLOCKS_PYTHON_DIR}/aeroblocks)
 target_link_libraries(aeroblocks_python PRIVATE aeroblocks_blocks aeroblocks_runtime aeroblocks_analysis)
+if(TARGET aeroblocks_hdf5)
+  target_link_libraries(aeroblocks_python PRIVATE aeroblocks_hdf5)  # read_h5
+endif()
 add_custom_command(TARGET aeroblocks_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/aeroblocks/__init__.py
           ${AEROBLOCKS_PYTHON_DIR}/aeroblocks/__init__.py)

@@ -17,6 +17,9 @@
 #include "analysis/diagram_source.h"
 #include "analysis/flutter.h"
 #include "analysis/linearize.h"
+#ifdef AEROBLOCKS_HAVE_HDF5
+#include "results/hdf5_results.h"
+#endif
 #include "runtime/core/errors.h"
 #include "runtime/core/registry.h"
 #include "runtime/graph/compiler.h"
@@ -163,6 +166,31 @@ PyResult run(const PyDiagram& diagram, const py::dict& extra) {
   out.stats = r.stats;
   return out;
 }
+
+#ifdef AEROBLOCKS_HAVE_HDF5
+// A results file of `aeroblocks run --out run.h5` (results/hdf5_results.h): the result and
+// the run's context.
+py::tuple read_h5(const std::string& path) {
+  results::RunContext context;
+  const SimulationResult r = results::read_hdf5(path, &context);
+  PyResult out;
+  out.columns = r.columns;
+  out.units = r.units;
+  const auto rows = static_cast<py::ssize_t>(r.rows()), cols = static_cast<py::ssize_t>(r.columns.size());
+  out.data = py::array_t<double>({rows, cols});
+  std::copy(r.data.begin(), r.data.end(), out.data.mutable_data());
+  out.stats = r.stats;
+  py::dict c;
+  c["program"] = context.program;
+  c["diagram"] = context.diagram;
+  c["diagram_fnv1a64"] = context.diagram_hash;
+  c["overrides"] = context.overrides;
+  c["solver"] = r.stats.method;
+  c["ok"] = r.ok;
+  c["error"] = r.error;
+  return py::make_tuple(out, c);
+}
+#endif
 
 py::array_t<double> matrix(const Eigen::MatrixXd& m) {
   py::array_t<double> a({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
@@ -326,4 +354,7 @@ PYBIND11_MODULE(_aeroblocks, m) {
       .def("flutter", &flutter, py::arg("parameter"), py::arg("values"), py::arg("overrides") = py::dict());
 
   m.def("block_types", [] { return BlockRegistry::global().types(); });
+#ifdef AEROBLOCKS_HAVE_HDF5
+  m.def("_read_h5", &read_h5, py::arg("path"));
+#endif
 }

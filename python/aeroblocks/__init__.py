@@ -17,7 +17,7 @@ import numpy as _np
 from ._aeroblocks import InputError, RunError, Stats, block_types
 from . import _aeroblocks
 
-__all__ = ["load", "from_json", "Diagram", "Result", "InputError", "RunError", "Stats", "block_types"]
+__all__ = ["load", "from_json", "read_h5", "Diagram", "Result", "InputError", "RunError", "Stats", "block_types"]
 
 
 class Result:
@@ -102,6 +102,17 @@ class Diagram:
 
     def __repr__(self):
         return f"<aeroblocks.Diagram {self.name!r} ({self.file})>"
+
+
+def read_h5(path):
+    """A results file of `aeroblocks run --out run.h5`: a Result whose `context` holds the
+    run's program, diagram, diagram_fnv1a64, overrides, solver, ok and error."""
+    if not hasattr(_aeroblocks, "_read_h5"):
+        raise RunError("this aeroblocks was built without HDF5 (Debian libhdf5-dev)")
+    raw, context = _aeroblocks._read_h5(str(path))
+    result = Result(raw)
+    result.context = dict(context)
+    return result
 
 
 def load(path):

@@ -64,6 +64,29 @@ class RunTest(unittest.TestCase):
         self.assertTrue(np.array_equal(d.run(**{"time.stop": 1}).data, flat.data))
 
 
+class ResultsFileTest(unittest.TestCase):
+    @unittest.skipUnless(hasattr(aeroblocks._aeroblocks, "_read_h5"), "built without HDF5")
+    def test_an_h5_results_file_reads_back_the_csv_bits_units_and_context(self):
+        # The CSV and .meta.json of the same run are the second method.
+        path = os.path.join(DIAGRAMS, "bact_open_loop.json")
+        with tempfile.TemporaryDirectory() as tmp:
+            csv, h5 = os.path.join(tmp, "run.csv"), os.path.join(tmp, "run.h5")
+            for out in (csv, h5):
+                p = command("run", path, "--set", "V_factor=1.02", "--stop", "0.5", "--out", out, "--no-plot")
+                self.assertEqual(p.returncode, 0, p.stderr)
+            expected = np.loadtxt(csv, delimiter=",", skiprows=1)
+            with open(os.path.join(tmp, "run.meta.json")) as f:
+                meta = json.load(f)
+            r = aeroblocks.read_h5(h5)
+        self.assertTrue(np.array_equal(r.data, expected))
+        self.assertEqual(r.columns, [c["name"] for c in meta["columns"]])
+        self.assertEqual([r.units[c["name"]] for c in meta["columns"]], [c["unit"] or "" for c in meta["columns"]])
+        self.assertEqual(r.context["diagram_fnv1a64"], meta["diagram_fnv1a64"])
+        self.assertEqual(r.context["overrides"], meta["overrides"])
+        self.assertEqual(r.context["solver"], meta["solver"])
+        self.assertTrue(r.context["ok"])
+
+
 class AnalysisTest(unittest.TestCase):
     def test_linearize_matches_the_command(self):
         path = os.path.join(DIAGRAMS, "bact_open_loop.json")
