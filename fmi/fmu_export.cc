@@ -74,6 +74,8 @@ void collect_files(const nlohmann::ordered_json& j, const fs::path& dir, std::se
 
 ExportSummary export_fmu(const ExportOptions& options) {
   const std::string file = options.diagram.string();
+  if (const auto parent = options.output.parent_path(); !parent.empty() && !fs::is_directory(parent))
+    throw InputError(ErrorLocation{"", "", "-o"}, "the folder " + parent.string() + " of " + options.output.string() + " does not exist");
   const auto document = read_json_file(options.diagram);
   auto compiled = compile_diagram(load_diagram(options.diagram));
   const auto& spec = compiled->spec;

@@ -153,6 +153,37 @@ TEST(FmiRoundTrip, TwoFmusLoadSideBySideInOneProcess) {
   EXPECT_EQ(both.series("y8"), simulate_file(dir / "reference.json", {{"gain", "8"}}).series("y"));
 }
 
+TEST(FmiRoundTrip, TheComposedBactDigitalLoopWithItsSuperblockFilesGivesTheInProcessBits) {
+  // The BACT digital PI loop built from library superblocks (two body files beside the diagram,
+  // copied into resources/), the shipped "reference": "bact" data, saturation events: its
+  // closed-loop h and theta, read from the FMU at each 5 ms step, against the diagram in process.
+  const fs::path dir = scratch_path("composed");
+  fs::create_directories(dir);
+  const fs::path diagram = testing::source_dir() + "/diagrams/bact_digital_pi_composed.json";
+  ExportOptions o;
+  o.diagram = diagram;
+  o.output = dir / "composed.fmu";
+  o.outputs = {"wing.q"};
+  const auto summary = export_fmu(o);
+  EXPECT_EQ(summary.inputs, 0);
+  EXPECT_EQ(summary.outputs, 2);
+  const auto entries = entries_of(dir / "composed.fmu");
+  EXPECT_EQ(entries.count("resources/library/bact_sensor_chain.json"), 1u);
+  std::ofstream(dir / "import.json") << R"({"format": "aeroblocks/1", "name": "composed_import", "time": {"start": 0, "stop": 1},
+    "blocks": [{"id": "fmu", "type": "fmi.cosim", "sample_time": {"period": 0.005},
+                "params": {"fmu": "composed.fmu", "outputs": ["wing.q[1]", "wing.q[2]"]}}],
+    "links": [], "record": [{"signal": "fmu.y", "name": ["h", "theta"]}], "output": {"period": 0.005}})";
+  const auto imported = simulate_file(dir / "import.json");
+  const auto reference = simulate_file(diagram, {{"time.stop", "1"}, {"output.period", "0.005"}});
+  ASSERT_TRUE(imported.ok) << imported.error;
+  ASSERT_TRUE(reference.ok) << reference.error;
+  ASSERT_EQ(imported.rows(), 201u);
+  ASSERT_EQ(reference.rows(), imported.rows());
+  EXPECT_EQ(imported.series("h"), reference.series("h"));
+  EXPECT_EQ(imported.series("theta"), reference.series("theta"));
+  EXPECT_GT(std::abs(reference.series("theta").back()), 1e-3);  // the loop is doing something
+}
+
 TEST(FmiExport, TheLibraryExportsOnlyFmi2Functions) {
   void* lib = dlopen(builtin_slave_library().c_str(), RTLD_NOW | RTLD_LOCAL);
   ASSERT_NE(lib, nullptr) << dlerror();
