@@ -16,6 +16,8 @@
 #pragma once
 
 #include <Eigen/Dense>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -29,6 +31,7 @@
 #include "analysis/flutter.h"
 #include "analysis/genetic_algorithm.h"
 #include "analysis/linearize.h"
+#include "analysis/loop.h"
 #include "analysis/parametric.h"
 
 namespace aeroblocks::analysis {
@@ -127,5 +130,134 @@ DesignResult optimize(const GainDesign& design, const GaOptions& options);
 // keys (2-space indent).
 void write_gains(const std::filesystem::path& diagram, const std::string& controller, const Eigen::VectorXd& kp,
                  const Eigen::VectorXd& ki);
+
+// ====================================================================== multi-objective
+// `design` with a file of format "aeroblocks-objectives/1" (docs/analysis.md): the Pareto
+// front of the objectives it names over the tunable parameters it declares (BLOCK.PARAM
+// paths: the design knows no block type), with constraints, by NSGA-II (pagmo::nsga2).
+//
+// pagmo's nsga2 refuses constrained problems (get_nic() > 0 throws), so constraints are
+// penalties: every objective gets kPenalty times the summed violation, each violation
+// relative to max(1, |bound|). A feasible point then dominates every infeasible one, and the
+// front is the non-dominated feasible part of the final population.
+//
+// Speed: the closed loop on the flutter sweep, and each broken loop of a margin objective at
+// its speeds, are built once as affine functions of the tunable values (A = T0 + sum x_j Tj,
+// the same for B, C, D), from 1 + n linearizations per speed, verified at a mixed point; an
+// evaluation is then eigenvalue problems and frequency responses of small matrices. For a
+// continuous loop the flutter model is also polynomial in the swept parameter (parametric.h),
+// so the crossing is refined by bisection; for a sampled-data loop it is interpolated between
+// sweep values.
+
+struct TunableParameter {
+  std::string path;   // "pi.kp"
+  std::string block, param;
+  int width = 1;      // the diagram's value: a list of `width` numbers, or one number
+  bool is_list = false;
+  double lower = -1.0, upper = 1.0;
+};
+
+enum class QuantityKind { kFlutterSpeed, kGainNorm, kGainMargin, kPhaseMargin, kPeak };
+
+struct DesignQuantity {
+  QuantityKind kind = QuantityKind::kFlutterSpeed;
+  std::string name;             // the column name ("flutter_speed", or the file's "name")
+  std::string field;            // "objectives/0", for messages
+  std::string break_port;       // margins: BLOCK.PORT[i]
+  std::vector<double> values;   // margins: the speeds (the file's "sweep")
+  std::string record;           // peak: a recorded column of the diagram
+  double stop = 0.0;            // peak: simulated time (0: the diagram's)
+  bool maximize() const { return kind == QuantityKind::kFlutterSpeed || kind == QuantityKind::kGainMargin || kind == QuantityKind::kPhaseMargin; }
+};
+
+struct DesignConstraint {
+  DesignQuantity quantity;
+  double at_least = -INFINITY, at_most = INFINITY;
+  double violation(double value) const;  // 0 when met; relative to max(1, |bound|)
+};
+
+struct ObjectivesFile {
+  std::string file, description;
+  std::string parameter = "V";
+  std::vector<double> values;  // the flutter sweep
+  std::vector<TunableParameter> tunable;  // widths resolved by ParetoDesign
+  std::vector<DesignQuantity> objectives;
+  std::vector<DesignConstraint> constraints;
+};
+bool is_objectives_file(const std::filesystem::path& path);
+ObjectivesFile read_objectives(const std::filesystem::path& path);
+ObjectivesFile parse_objectives(const nlohmann::json& document, const std::string& file);
+
+struct ParetoEvaluation {
+  std::vector<double> objectives;   // natural signs and units
+  std::vector<double> constraints;  // the constrained quantities
+  double violation = 0.0;
+  bool feasible() const { return violation == 0.0; }
+};
+
+class ParetoDesign {
+ public:
+  ParetoDesign(std::shared_ptr<const DiagramSource> source, ObjectivesFile objectives, std::vector<Override> fixed,
+               LinearizeOptions linearize);
+  ~ParetoDesign();
+
+  int dimension() const { return dimension_; }
+  const ObjectivesFile& objectives() const { return file_; }
+  const std::string& parameter_key() const { return key_; }
+  double sample_period() const { return sample_period_; }
+  std::string describe() const;
+
+  ParetoEvaluation evaluate(const Eigen::VectorXd& x) const;  // thread-safe
+  double quantity(const DesignQuantity& q, const Eigen::VectorXd& x) const;
+  // The lowest sweep value where the closed loop has a root with Re s > 0 (flutter or
+  // divergence), refined between sweep values; the first value when unstable there, the
+  // last when stable on the whole sweep.
+  double flutter_speed(const Eigen::VectorXd& x) const;
+  std::vector<Override> overrides(const Eigen::VectorXd& x) const;  // fixed + tunables
+
+ private:
+  struct AffineModel;  // T0 + sum x_j Tj of a LinearModel
+  struct LoopModels;   // a margin quantity's broken loops at its speeds
+  double growth(const Eigen::MatrixXd& A) const;  // largest Re s over non-zero roots
+  double margin(const LoopModels& loops, bool gain, const Eigen::VectorXd& x) const;
+  double peak(const DesignQuantity& q, const Eigen::VectorXd& x) const;
+
+  std::shared_ptr<const DiagramSource> source_;
+  ObjectivesFile file_;
+  std::vector<Override> fixed_;
+  LinearizeOptions linearize_;
+  std::string key_;
+  int dimension_ = 0;
+  double sample_period_ = 0.0, zero_tolerance_ = 0.0;
+  std::unique_ptr<ParametricStateMatrix> polynomial_;  // continuous loops, when verified
+  std::vector<std::vector<Eigen::MatrixXd>> closed_terms_;  // [sweep index][0 .. dimension]
+  std::vector<std::unique_ptr<LoopModels>> loops_;          // per break port and speeds (shared)
+  std::vector<int> loop_of_;                                // quantity index -> loops_ index, -1
+  std::vector<const DesignQuantity*> quantities_;            // objectives then constraints
+};
+
+struct ParetoPoint {
+  Eigen::VectorXd x;
+  ParetoEvaluation evaluation;
+};
+
+struct ParetoResult {
+  std::vector<ParetoPoint> front;  // sorted by the first objective (increasing)
+  int feasible_in_population = 0, population = 0;
+  long evaluations = 0;
+  double seconds = 0.0;
+};
+
+inline constexpr double kPenalty = 1e3;
+ParetoResult pareto_front(const ParetoDesign& design, const MoOptions& options);
+// The non-dominated, feasible, distinct points of `points`, sorted by the first objective.
+std::vector<ParetoPoint> non_dominated(const std::vector<ParetoPoint>& points, const std::vector<DesignQuantity>& objectives);
+// True when a is at least as good as b in every objective and better in one.
+bool dominates(const ParetoEvaluation& a, const ParetoEvaluation& b, const std::vector<DesignQuantity>& objectives);
+// --pick: "max:NAME", "min:NAME" (an objective's name) or the index in the front.
+int pick_point(const ParetoResult& result, const ObjectivesFile& objectives, const std::string& rule);
+// Writes the tunables' values into a diagram file (key order kept, written atomically).
+void write_parameters(const std::filesystem::path& diagram, const std::vector<TunableParameter>& tunable,
+                      const Eigen::VectorXd& x);
 
 }  // namespace aeroblocks::analysis

@@ -28,4 +28,17 @@ GaOutcome run_genetic_algorithm(const GaProblem& problem, const GaOptions& optio
   return outcome;
 }
 
+MoOutcome run_nsga2(const MoProblem& problem, const MoOptions& options) {
+  std::string why_not;
+  const auto run = reinterpret_cast<MoEntryPoint>(find_module_symbol(kGaModule, kMoEntryPoint, &why_not));
+  if (run == nullptr) {
+    throw InputError("the design needs the genetic-algorithm module, built only with pagmo2 (Debian "
+                     "libpagmo-dev; ./scripts/setup installs it): " + why_not);
+  }
+  MoOutcome outcome;
+  run(&problem, &options, &outcome);
+  if (!outcome.error.empty()) throw RunError("NSGA-II: " + outcome.error);
+  return outcome;
+}
+
 }  // namespace aeroblocks::analysis

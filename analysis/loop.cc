@@ -17,14 +17,27 @@ constexpr const char* kInjection = "loop_break_injection";
 // The margin quantities at w.
 double magnitude_minus_one(const Complex& L) { return std::abs(L) - 1.0; }
 
-// Bisection of a sign change of f on [a, b] to round-off (f(a), f(b) of opposite signs).
+// A sign change of f on [a, b] (f(a), f(b) of opposite signs) located to
+// relative_tolerance by regula falsi with the Illinois modification (superlinear, and the
+// bracket always shrinks: the retained end's value is halved when it is kept twice).
 template <class F>
-double bisect(F f, double a, double b) {
-  double fa = f(a);
-  for (int i = 0; i < 200 && b - a > 1e-15 * b; ++i) {
-    const double m = 0.5 * (a + b), fm = f(m);
-    if ((fm < 0) == (fa < 0)) a = m, fa = fm;
-    else b = m;
+double bisect(F f, double a, double b, double relative_tolerance) {
+  double fa = f(a), fb = f(b);
+  int kept = 0;  // -1: a was kept last time, +1: b
+  for (int i = 0; i < 200 && b - a > relative_tolerance * b; ++i) {
+    double c = (a * fb - b * fa) / (fb - fa);
+    if (!(c > a && c < b)) c = 0.5 * (a + b);
+    const double fc = f(c);
+    if (fc == 0.0) return c;
+    if ((fc < 0) == (fa < 0)) {
+      a = c, fa = fc;
+      if (kept == +1) fb *= 0.5;
+      kept = +1;
+    } else {
+      b = c, fb = fc;
+      if (kept == -1) fa *= 0.5;
+      kept = -1;
+    }
   }
   return 0.5 * (a + b);
 }
@@ -90,7 +103,7 @@ void LoopAnalysis::check_port() {
                          std::to_string(width_) + " element" + (width_ == 1 ? "" : "s"));
 }
 
-LinearModel LoopAnalysis::model(const std::vector<Override>& extra) const {
+LinearModel LoopAnalysis::model(const std::vector<Override>& extra, bool require_loop) const {
   std::vector<Override> o = options_.overrides;
   o.insert(o.end(), extra.begin(), extra.end());
   const std::string file = source_->file();
@@ -118,6 +131,7 @@ LinearModel LoopAnalysis::model(const std::vector<Override>& extra) const {
   lin.inputs = {std::string(kInjection) + ".y"};
   lin.outputs = {block_ + "." + port_};
   LinearModel m = linearize(std::move(spec), lin);
+  if (!require_loop) return m;
   // Not in a loop: the port does not depend on the injection at any frequency.
   bool depends = m.D.cwiseAbs().maxCoeff() > 0.0;
   if (!depends && m.A.rows() > 0) {
@@ -134,15 +148,23 @@ LinearModel LoopAnalysis::model(const std::vector<Override>& extra) const {
 }
 
 LoopResult LoopAnalysis::run(const std::vector<Override>& extra) const {
-  const LinearModel m = model(extra);
-  LoopResult r;
+  LoopGrid grid;
+  grid.points = options_.points;
+  grid.w_min = options_.w_min;
+  grid.w_max = options_.w_max;
+  LoopResult r = loop_margins(model(extra), element_, grid);
   r.file = source_->file();
   r.port = options_.break_port;
+  return r;
+}
+
+LoopResult loop_margins(const LinearModel& m, int element, const LoopGrid& grid) {
+  LoopResult r;
   r.sample_period = m.sample_period;
   const double T = m.sample_period;
   // The grid: two decades below the slowest non-zero mode to two above the fastest (or to
   // just below Nyquist).
-  double lo = options_.w_min, hi = options_.w_max;
+  double lo = grid.w_min, hi = grid.w_max;
   if (!(lo > 0) || !(hi > lo)) {
     double slow = INFINITY, fast = 0.0;
     for (const Complex& s : ordered_eigenvalues(m.A, T)) {
@@ -154,7 +176,7 @@ LoopResult LoopAnalysis::run(const std::vector<Override>& extra) const {
     if (!(hi > lo)) hi = T > 0 ? M_PI / T * (1.0 - 1e-9) : 1e2 * fast;
   }
   if (T > 0) hi = std::min(hi, M_PI / T * (1.0 - 1e-9));
-  const int n = std::max(options_.points, 16);
+  const int n = std::max(grid.points, 16);
   // On the grid, A is reduced once to upper Hessenberg form H = Q^T A Q, so that each
   // frequency is a solve of (sI - H) x = Q^T b in O(n^2) (elimination between neighbouring
   // rows only) instead of an LU in O(n^3); exact, unlike a modal form, for defective A (the
@@ -167,10 +189,10 @@ LoopResult LoopAnalysis::run(const std::vector<Override>& extra) const {
     Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess(m.A);
     H = hess.matrixH();
     const Eigen::MatrixXd Q = hess.matrixQ();
-    bq = Q.transpose() * m.B.col(element_);
-    cq = m.C.row(element_) * Q;
+    bq = Q.transpose() * m.B.col(element);
+    cq = m.C.row(element) * Q;
   }
-  const double feedthrough = m.D(element_, element_);
+  const double feedthrough = m.D(element, element);
   Eigen::MatrixXcd work(ns, ns);
   Eigen::VectorXcd x(ns);
   auto hessenberg_response = [&](double w) {
@@ -181,7 +203,7 @@ LoopResult LoopAnalysis::run(const std::vector<Override>& extra) const {
     work.diagonal().array() += s;
     x = bq.cast<Complex>();
     for (Eigen::Index k = 0; k + 1 < ns; ++k) {
-      if (std::abs(work(k + 1, k)) > std::abs(work(k, k))) {
+      if (std::norm(work(k + 1, k)) > std::norm(work(k, k))) {  // |.|^2: no hypot
         work.row(k).swap(work.row(k + 1));
         std::swap(x[k], x[k + 1]);
       }
@@ -203,20 +225,20 @@ LoopResult LoopAnalysis::run(const std::vector<Override>& extra) const {
     r.L.push_back(hessenberg_response(r.w.back()));
   }
   // The margins themselves from the direct solve.
-  auto L = [&](double w) { return loop_response(m, element_, w); };
+  auto L = [&](double w) { return loop_response(m, element, w); };
   for (int i = 0; i + 1 < n; ++i) {
     const double wa = r.w[i], wb = r.w[i + 1];
     const Complex La = r.L[i], Lb = r.L[i + 1];
     // Gain crossover |L| = 1: the phase margin there.
     if ((magnitude_minus_one(La) < 0) != (magnitude_minus_one(Lb) < 0)) {
-      const double w = bisect([&](double v) { return magnitude_minus_one(L(v)); }, wa, wb);
+      const double w = bisect([&](double v) { return magnitude_minus_one(L(v)); }, wa, wb, grid.relative_tolerance);
       double pm = 180.0 + std::arg(L(w)) * 180.0 / M_PI;
       if (pm > 180.0) pm -= 360.0;
       r.phase_crossings.push_back({true, pm, w});
     }
     // Phase crossover arg L = -180 deg: Im L changes sign with Re L < 0.
     if ((La.imag() < 0) != (Lb.imag() < 0) && La.real() + Lb.real() < 0) {
-      const double w = bisect([&](double v) { return L(v).imag(); }, wa, wb);
+      const double w = bisect([&](double v) { return L(v).imag(); }, wa, wb, grid.relative_tolerance);
       const Complex at = L(w);
       if (at.real() < 0) r.gain_crossings.push_back({true, -20.0 * std::log10(std::abs(at)), w});
     }

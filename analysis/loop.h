@@ -45,6 +45,17 @@ struct LoopResult {
   std::vector<Margin> gain_crossings, phase_crossings;  // every one found, increasing frequency
 };
 
+// The frequency grid of loop_margins: log-spaced; 0 bounds come from the eigenvalues (and pi / T).
+struct LoopGrid {
+  int points = 2000;
+  double w_min = 0.0, w_max = 0.0;
+  double relative_tolerance = 1e-15;  // of the crossover frequencies (bisection)
+};
+
+// L on the grid and the margins of a loop model (the return from the injection to the broken
+// port, element `element`): what LoopAnalysis::run does after linearizing.
+LoopResult loop_margins(const LinearModel& model, int element, const LoopGrid& grid);
+
 // L(j w) of the loop model (the return's negative), continuous or sampled.
 std::complex<double> loop_response(const LinearModel& model, int element, double w);
 
@@ -53,8 +64,10 @@ class LoopAnalysis {
   LoopAnalysis(std::shared_ptr<const DiagramSource> source, LoopOptions options);
   // The loop at the fixed overrides plus `extra` (a sweep value).
   LoopResult run(const std::vector<Override>& extra = {}) const;
-  // The linear model from the injection to the broken port.
-  LinearModel model(const std::vector<Override>& extra = {}) const;
+  // The linear model from the injection to the broken port. InputError when the port is not
+  // in a loop, unless require_loop is false (a design evaluates loops at zero gains too).
+  LinearModel model(const std::vector<Override>& extra = {}, bool require_loop = true) const;
+  int element() const { return element_; }
 
  private:
   void check_port();  // the port exists and has the element; its width

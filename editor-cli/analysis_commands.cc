@@ -210,11 +210,12 @@ struct DesignCli {
   CommonOptions common;
   std::string target;
   unsigned seed = 1;
-  int generations = 100;
-  int population = 64;
+  int generations = 0;  // 0: 100 (single objective) or 60 (NSGA-II)
+  int population = 0;   // 0: 64 (single objective) or 48 (NSGA-II)
   int islands = 2;
   int threads = 0;
   std::string controller;
+  std::string pick;
   std::string write_gains;
   std::string out;
   bool quiet = false;
@@ -238,7 +239,141 @@ nlohmann::ordered_json flutter_summary(const FlutterResult& r) {
   return j;
 }
 
+// The multi-objective design (an "aeroblocks-objectives/1" file): NSGA-II's Pareto front.
+void run_pareto_design(const DesignCli& o) {
+  auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.common.diagram));
+  if (!o.controller.empty())
+    throw InputError(ErrorLocation{o.target, "", "--controller"}, "an objectives file declares its tunable parameters (\"tunable\"); --controller is for target files");
+  ObjectivesFile file = read_objectives(o.target);
+  const ParetoDesign design(source, std::move(file), resolved_sets(*source, o.common.sets), linearize_options(o.common));
+  const auto& spec = design.objectives();
+  MoOptions mo;
+  mo.seed = o.seed;
+  mo.generations = o.generations > 0 ? o.generations : 60;
+  mo.population = o.population > 0 ? o.population : 48;
+  mo.threads = o.threads;
+  const std::string rule = o.pick.empty() ? "max:" + spec.objectives.front().name : o.pick;
+  if (!o.quiet)
+    std::cout << o.common.diagram << ": " << spec.objectives.size() << " objectives, " << spec.constraints.size() << " constraints; "
+              << design.describe() << "\n";
+  ProgressBar bar("design");
+  mo.progress = [&](int generation) {
+    bar.update(static_cast<double>(generation) / mo.generations, "generation " + std::to_string(generation) + "/" + std::to_string(mo.generations));
+  };
+  const ParetoResult result = pareto_front(design, mo);
+  bar.done();
+
+  const fs::path dir = o.out.empty() ? fs::path("out") / (fs::path(o.common.diagram).stem().string() + "_design") : fs::path(o.out);
+  fs::create_directories(dir);
+  std::vector<std::string> written = {(dir / "front.csv").string(), (dir / "design.json").string()};
+  std::vector<std::string> tunable_columns;
+  for (const auto& t : spec.tunable)
+    for (int i = 0; i < t.width; ++i) tunable_columns.push_back(t.is_list ? t.path + "[" + std::to_string(i) + "]" : t.path);
+  {
+    std::ofstream csv(dir / "front.csv");
+    if (!csv) throw RunError("cannot write " + (dir / "front.csv").string());
+    csv << "index";
+    for (const auto& q : spec.objectives) csv << "," << q.name;
+    for (std::size_t i = 0; i < spec.constraints.size(); ++i) csv << ",constraint_" << i << "_" << spec.constraints[i].quantity.name;
+    for (const auto& c : tunable_columns) csv << "," << c;
+    csv << "\n";
+    for (std::size_t i = 0; i < result.front.size(); ++i) {
+      const auto& p = result.front[i];
+      csv << i;
+      for (double v : p.evaluation.objectives) csv << "," << significant(v, 12);
+      for (double v : p.evaluation.constraints) csv << "," << significant(v, 12);
+      for (Eigen::Index k = 0; k < p.x.size(); ++k) csv << "," << significant(p.x[k], 17);
+      csv << "\n";
+    }
+  }
+  const int picked = result.front.empty() ? -1 : pick_point(result, spec, rule);
+  std::ostringstream command;
+  command << "aeroblocks design " << o.common.diagram << " --target " << o.target << " --seed " << o.seed << " --generations "
+          << mo.generations << " --population " << mo.population;
+  for (const auto& s : o.common.sets) command << " --set " << s;
+  nlohmann::ordered_json j;
+  j["format"] = "aeroblocks-pareto/1";
+  j["command"] = command.str();
+  j["diagram"] = o.common.diagram;
+  j["objectives_file"] = o.target;
+  j["structure"] = design.describe();
+  j["algorithm"] = {{"name", "pagmo::nsga2 (SBX crossover 0.9, eta 10; polynomial mutation 1/n, eta 20)"},
+                    {"constraints", "penalty: every objective + " + significant(kPenalty, 3) + " x summed relative violation (nsga2 refuses get_nic() > 0)"},
+                    {"seed", o.seed}, {"generations", mo.generations}, {"population", mo.population},
+                    {"evaluations", result.evaluations}, {"seconds", result.seconds}};
+  j["feasible_in_population"] = result.feasible_in_population;
+  nlohmann::ordered_json front = nlohmann::ordered_json::array();
+  for (const auto& p : result.front) {
+    nlohmann::ordered_json e;
+    for (std::size_t i = 0; i < spec.objectives.size(); ++i) e[spec.objectives[i].name] = p.evaluation.objectives[i];
+    e["x"] = std::vector<double>(p.x.data(), p.x.data() + p.x.size());
+    front.push_back(e);
+  }
+  j["tunable"] = tunable_columns;
+  j["front"] = front;
+  j["pick"] = {{"rule", rule}, {"index", picked}};
+  {
+    std::ofstream f(dir / "design.json");
+    if (!f) throw RunError("cannot write " + (dir / "design.json").string());
+    f << j.dump(2) << "\n";
+  }
+  // The Pareto plot: the first objective against each other one, front points joined in
+  // order, the picked point marked.
+  if (!plot::available()) {
+    std::cerr << "note: " << plot::unavailable_reason() << "; tables only\n";
+  } else if (!result.front.empty()) {
+    plot::Figure fig;
+    fig.title = source->spec().name + ": Pareto front (" + std::to_string(result.front.size()) + " points, NSGA-II seed " + std::to_string(o.seed) + ")";
+    fig.x_label = spec.objectives.front().name;
+    std::vector<double> x0;
+    for (const auto& p : result.front) x0.push_back(p.evaluation.objectives[0]);
+    for (std::size_t k = 1; k < spec.objectives.size(); ++k) {
+      std::vector<double> y;
+      double lo = INFINITY, hi = -INFINITY;
+      for (const auto& p : result.front) {
+        y.push_back(p.evaluation.objectives[k]);
+        lo = std::min(lo, y.back()), hi = std::max(hi, y.back());
+      }
+      plot::Panel panel{spec.objectives[k].name + " against " + spec.objectives[0].name, spec.objectives[k].name, {{"front", x0, y, ""}}, {}, {}};
+      const double px = x0[static_cast<std::size_t>(picked)], py = y[static_cast<std::size_t>(picked)];
+      const double dy = std::max(1e-12, 0.05 * (hi - lo)), dx = std::max(1e-12, 0.01 * (x0.back() - x0.front()));
+      panel.series.push_back({"picked (" + rule + ")", {px - dx, px + dx, NAN, px, px}, {py, py, NAN, py - dy, py + dy}, "#cc0000"});
+      fig.panels.push_back(panel);
+    }
+    for (const char* ext : {".png", ".svg"}) {
+      const fs::path path = dir / (std::string("pareto") + ext);
+      plot::render(fig, path);
+      written.push_back(path.string());
+    }
+  }
+  if (picked >= 0 && !o.write_gains.empty()) {
+    write_parameters(o.write_gains, spec.tunable, result.front[static_cast<std::size_t>(picked)].x);
+    std::string what;
+    for (const auto& t : spec.tunable) what += (what.empty() ? "" : ", ") + t.path;
+    written.push_back(o.write_gains + " (" + what + ")");
+  }
+  if (o.quiet) return;
+  std::cout << "front: " << result.front.size() << " points (" << result.feasible_in_population << " of " << result.population
+            << " feasible in the final population), " << result.evaluations << " evaluations in " << significant(result.seconds, 3) << " s\n";
+  if (picked < 0) {
+    std::cout << "no feasible point: nothing picked\n";
+  } else {
+    const auto& p = result.front[static_cast<std::size_t>(picked)];
+    std::cout << "picked " << picked << " (" << rule << "):";
+    for (std::size_t i = 0; i < spec.objectives.size(); ++i) std::cout << " " << spec.objectives[i].name << " = " << significant(p.evaluation.objectives[i], 7);
+    std::cout << "\n ";
+    for (std::size_t k = 0; k < tunable_columns.size(); ++k) std::cout << " " << tunable_columns[k] << " = " << significant(p.x[static_cast<Eigen::Index>(k)], 7);
+    std::cout << "\n";
+  }
+  for (const auto& w : written) std::cout << "wrote " << w << "\n";
+}
+
 void run_design(const DesignCli& o) {
+  if (is_objectives_file(o.target)) {
+    run_pareto_design(o);
+    return;
+  }
+  if (!o.pick.empty()) throw InputError(ErrorLocation{o.target, "", "--pick"}, "--pick chooses a point of a Pareto front: it needs an \"aeroblocks-objectives/1\" file");
   auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.common.diagram));
   DesignSetup setup;
   setup.target = read_target(o.target);
@@ -246,7 +381,7 @@ void run_design(const DesignCli& o) {
   setup.overrides = resolved_sets(*source, o.common.sets);
   setup.linearize = linearize_options(o.common);
   // The design's damping targets are continuous-time: a digital loop is refused by name
-  // unless its discrete outputs are held (--discrete hold).
+  // unless its discrete outputs are held (--discrete hold); objectives files take it sampled.
   if (setup.linearize.discrete == DiscretePolicy::kSampled) setup.linearize.discrete = DiscretePolicy::kRefuse;
   const GainDesign design(source, setup);
   const auto& target = design.target();
@@ -258,14 +393,14 @@ void run_design(const DesignCli& o) {
 
   GaOptions ga;
   ga.seed = o.seed;
-  ga.generations = o.generations;
-  ga.population = o.population;
+  ga.generations = o.generations > 0 ? o.generations : 100;
+  ga.population = o.population > 0 ? o.population : 64;
   ga.islands = o.islands;
   ga.threads = o.threads;
   ProgressBar bar("design");
   ga.progress = [&](int generation, double best) {
-    bar.update(static_cast<double>(generation) / o.generations,
-               "generation " + std::to_string(generation) + "/" + std::to_string(o.generations) + ", best J = " + significant(best, 5));
+    bar.update(static_cast<double>(generation) / ga.generations,
+               "generation " + std::to_string(generation) + "/" + std::to_string(ga.generations) + ", best J = " + significant(best, 5));
   };
   const DesignResult best = optimize(design, ga);
   bar.done();
@@ -302,7 +437,7 @@ void run_design(const DesignCli& o) {
   }
   std::ostringstream command;
   command << "aeroblocks design " << o.common.diagram << " --target " << o.target << " --seed " << o.seed
-          << " --generations " << o.generations << " --population " << o.population << " --islands " << o.islands;
+          << " --generations " << ga.generations << " --population " << ga.population << " --islands " << o.islands;
   for (const auto& s : o.common.sets) command << " --set " << s;
   if (!o.controller.empty()) command << " --controller " << o.controller;
   nlohmann::ordered_json j;
@@ -323,7 +458,7 @@ void run_design(const DesignCli& o) {
   j["closed_loop"] = flutter_summary(closed_flutter);
   j["damping"] = open_flutter.damping_definition;
   j["ga"] = {{"algorithm", "pagmo::sga (tournament, SBX crossover, Gaussian mutation, elitist), ring migration"},
-             {"seed", o.seed}, {"generations", o.generations}, {"population", o.population}, {"islands", o.islands},
+             {"seed", o.seed}, {"generations", ga.generations}, {"population", ga.population}, {"islands", o.islands},
              {"evaluations", best.evaluations}, {"seconds", best.seconds}};
   j["best_J_by_generation"] = best.best_by_generation;
   j["structure"] = design.model().describe();
@@ -395,16 +530,17 @@ void add_analysis_commands(CLI::App& app) {
   }
   {
     auto o = std::make_shared<DesignCli>();
-    auto* cmd = app.add_subcommand("design", "genetic-algorithm design of a control.pi block's gains against a target V-g diagram");
+    auto* cmd = app.add_subcommand("design", "genetic-algorithm design: a control.pi block's gains against a target V-g diagram, or the Pareto front (NSGA-II) of an objectives file");
     add_common(cmd, o->common, "equilibrium");
-    cmd->add_option("--target", o->target, "target V-g file (docs/analysis.md; example diagrams/targets/bact_target.json)")->required();
+    cmd->add_option("--target", o->target, "target V-g file, or objectives file for a Pareto front (docs/analysis.md; diagrams/targets/)")->required();
     cmd->add_option("--seed", o->seed, "random seed (same seed, same result)")->capture_default_str();
-    cmd->add_option("--generations", o->generations, "generations")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--population", o->population, "population size, shared among the islands")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--generations", o->generations, "generations (default 100; NSGA-II 60)")->check(CLI::PositiveNumber);
+    cmd->add_option("--population", o->population, "population size, shared among the islands (default 64; NSGA-II 48, a multiple of 4)")->check(CLI::PositiveNumber);
     cmd->add_option("--islands", o->islands, "islands evolved in parallel (part of the result: not the thread count)")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--threads", o->threads, "threads (0: the available cores; does not change the result)")->capture_default_str();
     cmd->add_option("--controller", o->controller, "id of the control.pi block (default: the only one)");
-    cmd->add_option("--write-gains", o->write_gains, "diagram file to write the best kp and ki into (key order kept)");
+    cmd->add_option("--pick", o->pick, "Pareto point to write: max:NAME or min:NAME (an objective) or an index in front.csv (default max: the first objective)");
+    cmd->add_option("--write-gains", o->write_gains, "diagram file to write the best kp and ki (or the picked tunables) into (key order kept)");
     cmd->add_option("--out", o->out, "output folder (default out/<diagram>_design)");
     cmd->add_flag("--quiet", o->quiet, "no summary on standard output");
     cmd->callback([o] { run_design(*o); });

@@ -1,12 +1,16 @@
 // The module aeroblocks_pagmo_ga: island genetic algorithm on pagmo2's sga, behind the plain
 // interface of analysis/genetic_algorithm.h. Links pagmo; nothing else in aeroblocks does.
 #include <pagmo/algorithm.hpp>
+#include <pagmo/algorithms/nsga2.hpp>
 #include <pagmo/algorithms/sga.hpp>
+#include <pagmo/batch_evaluators/thread_bfe.hpp>
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 #include <pagmo/threading.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <memory>
 #include <exception>
 #include <limits>
 #include <thread>
@@ -114,6 +118,74 @@ void run(const GaProblem& problem, const GaOptions& options, GaOutcome& outcome)
   for (const auto& pop : populations) outcome.evaluations += static_cast<long>(pop.get_problem().get_fevals());
 }
 
+// The multi-objective problem: minimize every objective over the box.
+struct MoBoxProblem {
+  const MoProblem* problem = nullptr;
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const { return problem->objectives(x); }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const { return {problem->lower, problem->upper}; }
+  pagmo::vector_double::size_type get_nobj() const { return static_cast<pagmo::vector_double::size_type>(problem->num_objectives); }
+  pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::constant; }
+  std::string get_name() const { return "aeroblocks MoProblem"; }
+};
+
+// A batch evaluator on a fixed number of plain threads (pagmo's thread_bfe takes all of TBB's):
+// each x is evaluated independently and stored at its own index, so the result does not
+// depend on the threads.
+struct FixedThreadsBfe {
+  int threads = 1;
+  std::shared_ptr<std::atomic<long>> evaluations = std::make_shared<std::atomic<long>>(0);
+  pagmo::vector_double operator()(const pagmo::problem& p, const pagmo::vector_double& xs) const {
+    const auto dim = p.get_nx(), nobj = p.get_nf();
+    const int n = static_cast<int>(xs.size() / dim);
+    *evaluations += n;
+    pagmo::vector_double fs(static_cast<std::size_t>(n) * nobj);
+    const auto* udp = p.extract<MoBoxProblem>();
+    const int used = std::max(1, std::min(threads, n));
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(used));
+    auto work = [&](int t) {
+      try {
+        for (int i = t; i < n; i += used) {
+          const pagmo::vector_double x(xs.begin() + static_cast<std::ptrdiff_t>(i * dim), xs.begin() + static_cast<std::ptrdiff_t>((i + 1) * dim));
+          const auto f = udp->fitness(x);
+          std::copy(f.begin(), f.end(), fs.begin() + static_cast<std::ptrdiff_t>(i * nobj));
+        }
+      } catch (...) {
+        errors[static_cast<std::size_t>(t)] = std::current_exception();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < used; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto& t : pool) t.join();
+    for (auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    return fs;
+  }
+  std::string get_name() const { return "aeroblocks fixed-threads bfe"; }
+};
+
+void evolve_nsga2(const MoProblem& problem, const MoOptions& options, MoOutcome& outcome) {
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  pagmo::problem box{MoBoxProblem{&problem}};
+  const FixedThreadsBfe bfe{threads};
+  // The initial population through the same batch evaluator (pagmo's constructor taking a bfe).
+  pagmo::population pop(box, pagmo::bfe{bfe}, static_cast<pagmo::population::size_type>(options.population), options.seed);
+  // Crossover 0.9 (SBX, eta 10), mutation probability 1/dimension (polynomial, eta 20).
+  const double mutation = 1.0 / static_cast<double>(problem.lower.size());
+  pagmo::nsga2 one_generation(1u, 0.9, 10.0, mutation, 20.0, options.seed + 1u);
+  one_generation.set_bfe(pagmo::bfe{bfe});
+  pagmo::algorithm algorithm{one_generation};
+  for (int generation = 1; generation <= options.generations; ++generation) {
+    pop = algorithm.evolve(pop);
+    if (options.progress) options.progress(generation);
+  }
+  for (std::size_t i = 0; i < pop.size(); ++i) {
+    outcome.x.push_back(pop.get_x()[i]);
+    outcome.f.push_back(pop.get_f()[i]);
+  }
+  outcome.evaluations = bfe.evaluations->load();
+}
+
 }  // namespace
 }  // namespace aeroblocks::analysis
 
@@ -123,6 +195,18 @@ extern "C" void aeroblocks_run_genetic_algorithm(const aeroblocks::analysis::GaP
   // Exceptions (pagmo's, or a fitness that throws) are reported, not thrown across dlopen.
   try {
     aeroblocks::analysis::run(*problem, *options, *outcome);
+  } catch (const std::exception& e) {
+    outcome->error = e.what();
+  } catch (...) {
+    outcome->error = "unknown exception";
+  }
+}
+
+extern "C" void aeroblocks_run_nsga2(const aeroblocks::analysis::MoProblem* problem,
+                                     const aeroblocks::analysis::MoOptions* options,
+                                     aeroblocks::analysis::MoOutcome* outcome) {
+  try {
+    aeroblocks::analysis::evolve_nsga2(*problem, *options, *outcome);
   } catch (const std::exception& e) {
     outcome->error = e.what();
   } catch (...) {

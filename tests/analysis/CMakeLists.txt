@@ -3,7 +3,7 @@ if(TARGET aeroblocks_analysis)
   aeroblocks_add_test(analysis_tests linearize_test.cc tracking_test.cc flutter_test.cc sampled_data_test.cc crossings_test.cc loop_test.cc
                       LIBS aeroblocks_analysis)
   if(pagmo_FOUND)
-    aeroblocks_add_test(design_tests design_test.cc LIBS aeroblocks_analysis)
+    aeroblocks_add_test(design_tests design_test.cc pareto_test.cc LIBS aeroblocks_analysis)
     # The full BACT design (population 64 x 100 generations) through the command line.
     aeroblocks_add_test(design_slow_tests design_bact_test.cc LABELS slow)
     add_dependencies(design_slow_tests aeroblocks)

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <sys/wait.h>
 #include "tests/support/paths.h"
@@ -149,6 +150,100 @@ TEST(AnalysisCli, DesignWithoutTheGeneticAlgorithmModuleSaysWhatToInstall) {
                                            (fs::temp_directory_path() / ("aeroblocks_no_ga_f_" + std::to_string(::getpid()))).string());
   EXPECT_EQ(o.code, 0) << o.err;  // the tables are written; the plots are skipped with a note
   EXPECT_NE(o.err.find("Qt"), std::string::npos) << o.err;
+}
+
+// The multi-objective design end to end: front.csv and the Pareto plot, the picked point's
+// gains written into a copy, that copy's flutter speed by the flutter command (a second
+// method: tracked modes on the directly linearized diagram), the same files for the same seed,
+// the plot skipped with a note when only Qt is missing, and bad input exiting 2.
+std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST(AnalysisCli, ParetoDesignWritesTheFrontAndThePickedGains) {
+  const fs::path dir = fs::temp_directory_path() / ("aeroblocks_pareto_cli_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path copy = dir / "picked.json";
+  fs::copy_file(kDiagrams + "bact_analog_pi.json", copy);
+  const std::string design = "design " + kDiagrams + "bact_analog_pi.json --target " + kDiagrams +
+                             "targets/bact_pareto_analog.json --generations 6 --population 16 --seed 3 ";
+  auto o = run(design + "--pick min:gain_norm --write-gains " + copy.string() + " --out " + (dir / "a").string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto rows = csv_rows(dir / "a" / "front.csv");
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"index", "flutter_speed", "gain_norm", "min_gain_margin", "constraint_0_flutter_speed",
+                                               "pi.kp[0]", "pi.kp[1]", "pi.ki[0]", "pi.ki[1]"}));
+  EXPECT_TRUE(fs::exists(dir / "a" / "pareto.png"));
+  const auto j = nlohmann::json::parse(slurp(dir / "a" / "design.json"));
+  const int picked = j["pick"]["index"].get<int>();
+  const auto& row = rows[static_cast<std::size_t>(picked) + 1];
+  for (std::size_t r = 1; r < rows.size(); ++r) EXPECT_GE(std::stod(rows[r][2]), std::stod(row[2]));  // min gain norm
+  const auto written = nlohmann::json::parse(slurp(copy));
+  for (const auto& b : written["blocks"])
+    if (b["id"] == "pi") {
+      EXPECT_DOUBLE_EQ(b["params"]["kp"][0].get<double>(), std::stod(row[5]));
+      EXPECT_DOUBLE_EQ(b["params"]["kp"][1].get<double>(), std::stod(row[6]));
+      EXPECT_DOUBLE_EQ(b["params"]["ki"][0].get<double>(), std::stod(row[7]));
+      EXPECT_DOUBLE_EQ(b["params"]["ki"][1].get<double>(), std::stod(row[8]));
+    }
+  o = run("flutter " + copy.string() + " --sweep V=60:160:0.25 --quiet --out " + (dir / "f").string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto f = nlohmann::json::parse(slurp(dir / "f" / "flutter.json"));
+  double first = 160.0;  // the design's value when the loop is stable over the whole sweep
+  for (const auto& c : f["crossings"])
+    if (c["direction"] == "onset") first = std::min(first, c["value"].get<double>());
+  EXPECT_LT(first, 160.0);  // the smallest gains do not suppress the flutter
+  EXPECT_NEAR(std::stod(row[1]), first, 1e-3);
+  // Same seed, same front, to the last digit.
+  o = run(design + "--quiet --out " + (dir / "b").string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(slurp(dir / "a" / "front.csv"), slurp(dir / "b" / "front.csv"));
+  // Only Qt missing: the tables, and a note instead of the plot.
+  const fs::path only_ga = dir / "modules";
+  fs::create_directories(only_ga);
+  fs::create_symlink(fs::path(::aeroblocks::testing::aeroblocks_binary()).parent_path() / "modules" / "libaeroblocks_pagmo_ga.so",
+                     only_ga / "libaeroblocks_pagmo_ga.so");
+  o = run_with_environment("AEROBLOCKS_MODULE_DIR=" + only_ga.string() + " ", design + "--out " + (dir / "c").string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.err.find("Qt"), std::string::npos) << o.err;
+  EXPECT_EQ(slurp(dir / "a" / "front.csv"), slurp(dir / "c" / "front.csv"));
+  EXPECT_FALSE(fs::exists(dir / "c" / "pareto.png"));
+  fs::remove_all(dir);
+}
+
+TEST(AnalysisCli, ParetoDesignBadInputExitsTwoNamingTheField) {
+  const fs::path dir = fs::temp_directory_path() / ("aeroblocks_pareto_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto doc = nlohmann::json::parse(slurp(kDiagrams + "targets/bact_pareto_analog.json"));
+  doc["objectives"][2]["break"] = "wing.E";  // exists, but nothing reads it
+  std::ofstream(dir / "not_a_loop.json") << doc.dump();
+  auto o = run("design " + kDiagrams + "bact_analog_pi.json --target " + (dir / "not_a_loop.json").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("objectives/2/break"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("wing.E is not in a loop"), std::string::npos) << o.err;
+  doc = nlohmann::json::parse(slurp(kDiagrams + "targets/bact_pareto_analog.json"));
+  doc["objectives"][1] = {{"kind", "peak"}, {"record", "flap"}};  // the diagram records "delta"
+  std::ofstream(dir / "no_column.json") << doc.dump();
+  o = run("design " + kDiagrams + "bact_analog_pi.json --target " + (dir / "no_column.json").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("objectives/1/record"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("'flap' is not a recorded column"), std::string::npos) << o.err;
+  o = run("design " + kDiagrams + "bact_analog_pi.json --target " + kDiagrams + "targets/bact_pareto_analog.json --generations 1 --population 8 --pick max:speed --out " + (dir / "o").string());
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("--pick"), std::string::npos) << o.err;
+  o = run("design " + kDiagrams + "bact_analog_pi.json --target " + kDiagrams + "targets/bact_pareto_analog.json --population 10 --out " + (dir / "o").string());
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("multiple of 4"), std::string::npos) << o.err;
+  fs::remove_all(dir);
 }
 
 }  // namespace
