@@ -212,3 +212,25 @@ TEST(Pareto, WriteParametersKeepsKeysAndWritesEveryTunable) {
 
 }  // namespace
 }  // namespace aeroblocks
+
+namespace aeroblocks {
+namespace {
+
+// The peak of a direct simulation: zero gains never move the flap; the diagram's gains
+// (|kp_theta| theta(0) = 6.5 x 2 deg > 12 deg) drive it onto its 12 deg stop (bact.json's
+// delta_max = 0.20944 rad) in the first instants (docs/aeroservo.md).
+TEST(Pareto, PeakOfTheFlapInADirectSimulation) {
+  nlohmann::json doc = nlohmann::json::parse(read_json_file(kDir + "targets/bact_pareto_analog.json").dump());
+  doc["objectives"][1] = {{"kind", "peak"}, {"record", "delta"}, {"stop", 0.5}};
+  const ParetoDesign d(source("bact_analog_pi.json"), parse_objectives(doc, "t.json"), {}, equilibrium());
+  const auto& peak = d.objectives().objectives[1];
+  EXPECT_EQ(d.quantity(peak, Eigen::VectorXd::Zero(4)), 0.0);
+  Eigen::VectorXd hand(4);
+  hand << -5.0, -6.5, 0.0, 2.0;
+  // Recorded every millisecond: the largest recorded value is on the stop to 1e-4 relative.
+  EXPECT_NEAR(d.quantity(peak, hand), 0.20944, 2e-5);
+  EXPECT_LE(d.quantity(peak, hand), 0.20944 + 1e-12);
+}
+
+}  // namespace
+}  // namespace aeroblocks
