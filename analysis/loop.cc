@@ -240,7 +240,9 @@ LoopResult loop_margins(const LinearModel& m, int element, const LoopGrid& grid)
     if ((La.imag() < 0) != (Lb.imag() < 0) && La.real() + Lb.real() < 0) {
       const double w = bisect([&](double v) { return L(v).imag(); }, wa, wb, grid.relative_tolerance);
       const Complex at = L(w);
-      if (at.real() < 0) r.gain_crossings.push_back({true, -20.0 * std::log10(std::abs(at)), w});
+      // |L| below 1e-10 (a margin above 200 dB) is the round-off sign of L near a zero (Tustin's
+      // at z = -1, the Nyquist frequency), not a crossover.
+      if (at.real() < 0 && std::abs(at) > 1e-10) r.gain_crossings.push_back({true, -20.0 * std::log10(std::abs(at)), w});
     }
   }
   auto smallest = [](const std::vector<Margin>& all) {

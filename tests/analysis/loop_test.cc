@@ -7,9 +7,12 @@
 #include <cmath>
 #include <complex>
 
+#include <Eigen/Eigenvalues>
+
 #include "analysis/diagram_source.h"
 #include "analysis/loop.h"
 #include "runtime/core/errors.h"
+#include "tests/support/paths.h"
 
 namespace aeroblocks {
 namespace {
@@ -119,3 +122,72 @@ TEST(Loop, BadBreakPortsNameTheBlockAndThePort) {
 
 }  // namespace
 }  // namespace aeroblocks
+
+// BACT margins against speed, each checked by a second method:
+// - gain margin: the PI's gains scaled by k = 10^(GM/20) in the diagram itself (the whole
+//   closed loop compiled and linearized, no break) put a closed-loop root on the stability
+//   boundary at the crossover: s = j w (analog), z = exp(j w T) (digital);
+// - phase margin: the broken loop's state-space model closed through the pure phase
+//   exp(-j PM) (u = exp(-j PM) y: A + B e C / (1 - e D), complex) has the root j w
+//   (exp(j w T)) at the gain crossover: a root of a state matrix against a search of |L| = 1
+//   on the frequency response.
+namespace aeroblocks::bact_margins {
+
+using Complex = std::complex<double>;
+
+const std::string kDiagrams = std::string(::aeroblocks::testing::source_dir()) + "/diagrams/";
+
+std::string scaled(double k, double a, double b) {
+  return "[" + analysis::override_number(k * a) + "," + analysis::override_number(k * b) + "]";
+}
+
+// The root of A nearest the stability boundary point at w, relative to w.
+double distance_to_boundary(const Eigen::MatrixXcd& A, double w, double T) {
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> solver(A, false);
+  const Complex target = T > 0 ? std::exp(Complex(0.0, w * T)) : Complex(0.0, w);
+  double best = INFINITY;
+  for (Eigen::Index i = 0; i < A.rows(); ++i) best = std::min(best, std::abs(solver.eigenvalues()[i] - target));
+  return best / (T > 0 ? 1.0 : w);
+}
+
+void check(const std::string& diagram, const std::string& port) {
+  auto source = std::make_shared<const analysis::DiagramSource>(analysis::DiagramSource::from_file(kDiagrams + diagram));
+  analysis::LoopOptions o;
+  o.break_port = port;
+  o.linearize.about = analysis::OperatingPoint::kEquilibrium;
+  const analysis::LoopAnalysis loop(source, o);
+  int gain_checks = 0, phase_checks = 0;
+  for (double V : {40.0, 60.0, 80.0, 100.0}) {
+    const Override at{"aero.V", analysis::override_number(V)};
+    const auto r = loop.run({at});
+    for (const auto& g : r.gain_crossings) {
+      const double k = std::pow(10.0, g.value / 20.0);
+      // About the zero state (theta0 = 0: no flap on its stop, every block in its linear mode).
+      analysis::LinearizeOptions lin;
+      lin.about = analysis::OperatingPoint::kInitial;
+      analysis::Linearizer closed(
+          source->compile({{"pi.kp", scaled(k, -5.0, -6.5)}, {"pi.ki", scaled(k, 0.0, 2.0)}, {"theta0", "0"}, at}), lin);
+      const Eigen::MatrixXd A = closed.state_matrix();
+      EXPECT_LT(distance_to_boundary(A.cast<Complex>(), g.frequency, closed.sample_period()), 1e-6)
+          << diagram << " V = " << V << ": GM " << g.value << " dB at " << g.frequency << " rad/s";
+      ++gain_checks;
+    }
+    const auto m = loop.model({at});
+    for (const auto& p : r.phase_crossings) {
+      const Complex e = std::exp(Complex(0.0, -p.value * M_PI / 180.0));
+      const int i = loop.element();
+      const Complex d = m.D(i, i);
+      Eigen::MatrixXcd A = m.A.cast<Complex>() + (e / (1.0 - e * d)) * m.B.col(i).cast<Complex>() * m.C.row(i).cast<Complex>();
+      EXPECT_LT(distance_to_boundary(A, p.frequency, m.sample_period), 1e-6)
+          << diagram << " V = " << V << ": PM " << p.value << " deg at " << p.frequency << " rad/s";
+      ++phase_checks;
+    }
+  }
+  EXPECT_GE(gain_checks, 4);
+  EXPECT_GE(phase_checks, 4);
+}
+
+TEST(LoopBact, AnalogMarginsAgainstSpeedPutAClosedLoopRootOnTheImaginaryAxis) { check("bact_analog_pi.json", "pi.u"); }
+TEST(LoopBact, DigitalMarginsAgainstSpeedPutAClosedLoopRootOnTheUnitCircle) { check("bact_digital_pi.json", "hold.y"); }
+
+}  // namespace aeroblocks::bact_margins
