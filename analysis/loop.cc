@@ -42,7 +42,76 @@ double bisect(F f, double a, double b, double relative_tolerance) {
   return 0.5 * (a + b);
 }
 
+// Channels `keep` of a square loop model left broken, the others closed (u_j = y_j):
+// u_o = (I - D_oo)^-1 (C_o x + D_ok u_k).
+LinearModel keep_channels(const LinearModel& m, const std::vector<int>& keep) {
+  const int n = static_cast<int>(m.D.rows());
+  std::vector<int> others;
+  for (int j = 0; j < n; ++j)
+    if (std::find(keep.begin(), keep.end(), j) == keep.end()) others.push_back(j);
+  auto rows = [](const Eigen::MatrixXd& X, const std::vector<int>& idx) {
+    Eigen::MatrixXd R(static_cast<Eigen::Index>(idx.size()), X.cols());
+    for (std::size_t i = 0; i < idx.size(); ++i) R.row(static_cast<Eigen::Index>(i)) = X.row(idx[i]);
+    return R;
+  };
+  auto cols = [](const Eigen::MatrixXd& X, const std::vector<int>& idx) {
+    Eigen::MatrixXd R(X.rows(), static_cast<Eigen::Index>(idx.size()));
+    for (std::size_t i = 0; i < idx.size(); ++i) R.col(static_cast<Eigen::Index>(i)) = X.col(idx[i]);
+    return R;
+  };
+  LinearModel r = m;
+  const Eigen::MatrixXd Bk = cols(m.B, keep), Ck = rows(m.C, keep), Dkk = cols(rows(m.D, keep), keep);
+  if (others.empty()) {
+    r.B = Bk, r.C = Ck, r.D = Dkk;
+  } else {
+    const Eigen::MatrixXd Bo = cols(m.B, others), Co = rows(m.C, others);
+    const Eigen::MatrixXd Doo = cols(rows(m.D, others), others), Dok = cols(rows(m.D, others), keep), Dko = cols(rows(m.D, keep), others);
+    const Eigen::MatrixXd M = (Eigen::MatrixXd::Identity(Doo.rows(), Doo.cols()) - Doo).inverse();
+    r.A = m.A + Bo * M * Co;
+    r.B = Bk + Bo * M * Dok;
+    r.C = Ck + Dko * M * Co;
+    r.D = Dkk + Dko * M * Dok;
+  }
+  r.input_names.clear(), r.output_names.clear();
+  for (int k : keep) {
+    if (k < static_cast<int>(m.input_names.size())) r.input_names.push_back(m.input_names[static_cast<std::size_t>(k)]);
+    if (k < static_cast<int>(m.output_names.size())) r.output_names.push_back(m.output_names[static_cast<std::size_t>(k)]);
+  }
+  return r;
+}
+
+// Whether channel i's output depends on its input at any frequency (D, or C A^k B).
+bool depends_on_injection(const LinearModel& m, int i) {
+  if (std::abs(m.D(i, i)) > 0.0) return true;
+  if (m.A.rows() == 0) return false;
+  Eigen::MatrixXd power = m.B.col(i);
+  for (Eigen::Index k = 0; k < m.A.rows(); ++k) {
+    if (std::abs((m.C.row(i) * power)(0)) > 1e-12 * std::max(1.0, m.C.cwiseAbs().maxCoeff() * power.cwiseAbs().maxCoeff())) return true;
+    power = m.A * power;
+  }
+  return false;
+}
+
+// The log-spaced grid: two decades below the slowest non-zero root to two above the fastest
+// (or to just below Nyquist).
+void frequency_range(const LinearModel& m, double& lo, double& hi) {
+  const double T = m.sample_period;
+  if (!(lo > 0) || !(hi > lo)) {
+    double slow = INFINITY, fast = 0.0;
+    for (const Complex& s : ordered_eigenvalues(m.A, T)) {
+      const double a = std::abs(s);
+      if (a > 1e-9) slow = std::min(slow, a), fast = std::max(fast, a);
+    }
+    if (!std::isfinite(slow)) slow = 1.0, fast = 1.0;
+    if (!(lo > 0)) lo = 1e-2 * slow;
+    if (!(hi > lo)) hi = T > 0 ? M_PI / T * (1.0 - 1e-9) : 1e2 * fast;
+  }
+  if (T > 0) hi = std::min(hi, M_PI / T * (1.0 - 1e-9));
+}
+
 }  // namespace
+
+LinearModel close_other_channels(const LinearModel& model, int keep) { return keep_channels(model, {keep}); }
 
 Complex loop_response(const LinearModel& m, int element, double w) {
   const Eigen::Index n = m.A.rows();
@@ -130,18 +199,10 @@ LinearModel LoopAnalysis::model(const std::vector<Override>& extra, bool require
   LinearizeOptions lin = options_.linearize;
   lin.inputs = {std::string(kInjection) + ".y"};
   lin.outputs = {block_ + "." + port_};
-  LinearModel m = linearize(std::move(spec), lin);
+  LinearModel m = keep_channels(linearize(std::move(spec), lin), {element_});
   if (!require_loop) return m;
   // Not in a loop: the port does not depend on the injection at any frequency.
-  bool depends = m.D.cwiseAbs().maxCoeff() > 0.0;
-  if (!depends && m.A.rows() > 0) {
-    Eigen::MatrixXd power = m.B.col(element_);
-    for (Eigen::Index k = 0; k < m.A.rows() && !depends; ++k) {
-      depends = std::abs((m.C.row(element_) * power)(0)) > 1e-12 * std::max(1.0, m.C.cwiseAbs().maxCoeff() * power.cwiseAbs().maxCoeff());
-      power = m.A * power;
-    }
-  }
-  if (!depends)
+  if (!depends_on_injection(m, 0))
     throw InputError(ErrorLocation{file, block_, "--break"},
                      block_ + "." + port_ + " is not in a loop: with the link opened, nothing that reaches it depends on it");
   return m;
@@ -152,7 +213,7 @@ LoopResult LoopAnalysis::run(const std::vector<Override>& extra) const {
   grid.points = options_.points;
   grid.w_min = options_.w_min;
   grid.w_max = options_.w_max;
-  LoopResult r = loop_margins(model(extra), element_, grid);
+  LoopResult r = loop_margins(model(extra), 0, grid);
   r.file = source_->file();
   r.port = options_.break_port;
   return r;
@@ -165,17 +226,7 @@ LoopResult loop_margins(const LinearModel& m, int element, const LoopGrid& grid)
   // The grid: two decades below the slowest non-zero mode to two above the fastest (or to
   // just below Nyquist).
   double lo = grid.w_min, hi = grid.w_max;
-  if (!(lo > 0) || !(hi > lo)) {
-    double slow = INFINITY, fast = 0.0;
-    for (const Complex& s : ordered_eigenvalues(m.A, T)) {
-      const double a = std::abs(s);
-      if (a > 1e-9) slow = std::min(slow, a), fast = std::max(fast, a);
-    }
-    if (!std::isfinite(slow)) slow = 1.0, fast = 1.0;
-    if (!(lo > 0)) lo = 1e-2 * slow;
-    if (!(hi > lo)) hi = T > 0 ? M_PI / T * (1.0 - 1e-9) : 1e2 * fast;
-  }
-  if (T > 0) hi = std::min(hi, M_PI / T * (1.0 - 1e-9));
+  frequency_range(m, lo, hi);
   const int n = std::max(grid.points, 16);
   // On the grid, A is reduced once to upper Hessenberg form H = Q^T A Q, so that each
   // frequency is a solve of (sI - H) x = Q^T b in O(n^2) (elimination between neighbouring
@@ -253,6 +304,124 @@ LoopResult loop_margins(const LinearModel& m, int element, const LoopGrid& grid)
   };
   r.gain = smallest(r.gain_crossings);
   r.phase = smallest(r.phase_crossings);
+  return r;
+}
+
+// ------------------------------------------------------------------ several channels
+
+double MultiLoopResult::guaranteed_gain_low_db() const { return -20.0 * std::log10(1.0 + smallest); }
+double MultiLoopResult::guaranteed_gain_high_db() const { return smallest >= 1.0 ? INFINITY : -20.0 * std::log10(1.0 - smallest); }
+double MultiLoopResult::guaranteed_phase_deg() const { return 2.0 * std::asin(std::min(1.0, smallest / 2.0)) * 180.0 / M_PI; }
+
+MultiLoopAnalysis::MultiLoopAnalysis(std::shared_ptr<const DiagramSource> source, std::vector<std::string> ports, LoopOptions options)
+    : source_(std::move(source)), options_(std::move(options)) {
+  const std::string file = source_->file();
+  for (const auto& text : ports) {
+    // One LoopAnalysis per spec checks its syntax, block, port and element.
+    LoopOptions one = options_;
+    one.break_port = text;
+    const LoopAnalysis single(source_, one);
+    const auto dot = text.find('.');
+    std::string block = text.substr(0, dot), port = text.substr(dot + 1);
+    int element = -1;
+    if (const auto bracket = port.find('['); bracket != std::string::npos) {
+      element = std::stoi(port.substr(bracket + 1));
+      port = port.substr(0, bracket);
+    }
+    int index = -1;
+    for (std::size_t k = 0; k < ports_.size(); ++k)
+      if (ports_[k].block == block && ports_[k].port == port) index = static_cast<int>(k);
+    if (index < 0) {
+      const auto closed = source_->compile(options_.overrides);
+      const auto& cb = closed->blocks[static_cast<std::size_t>(closed->find_block(block))];
+      ports_.push_back({block, port, cb.output_width[static_cast<std::size_t>(cb.block->output_index(port))]});
+      index = static_cast<int>(ports_.size()) - 1;
+    }
+    const int width = ports_[static_cast<std::size_t>(index)].width;
+    for (int e = element < 0 ? 0 : element; e < (element < 0 ? width : element + 1); ++e) {
+      const std::string name = block + "." + port + (width > 1 ? "[" + std::to_string(e) + "]" : "");
+      if (std::find(channels_.begin(), channels_.end(), name) != channels_.end())
+        throw InputError(ErrorLocation{file, block, "--break"}, name + " is given twice");
+      selected_.emplace_back(index, e);
+      channels_.push_back(name);
+    }
+  }
+  if (channels_.size() < 2) throw InputError(ErrorLocation{file, "", "--break"}, "a multivariable loop needs at least two channels");
+}
+
+LinearModel MultiLoopAnalysis::model(const std::vector<Override>& extra) const {
+  std::vector<Override> o = options_.overrides;
+  o.insert(o.end(), extra.begin(), extra.end());
+  DiagramSpec spec = source_->spec(o);
+  LinearizeOptions lin = options_.linearize;
+  lin.inputs.clear(), lin.outputs.clear();
+  std::vector<int> offset;  // of each port's elements in the linearized inputs/outputs
+  int total = 0;
+  for (std::size_t k = 0; k < ports_.size(); ++k) {
+    const auto& p = ports_[k];
+    const std::string id = std::string(kInjection) + "_" + std::to_string(k);
+    int rewired = 0;
+    for (auto& link : spec.links)
+      if (link.from.block == p.block && link.from.port == p.port) link.from = PortRef{id, "y"}, ++rewired;
+    if (rewired == 0)
+      throw InputError(ErrorLocation{source_->file(), p.block, "--break"}, p.block + "." + p.port + " is not in a loop: no block reads it");
+    BlockSpec injection;
+    injection.id = id;
+    injection.type = "source.constant";
+    injection.params = {{"value", p.width == 1 ? nlohmann::json(0.0) : nlohmann::json(std::vector<double>(static_cast<std::size_t>(p.width), 0.0))}};
+    injection.sample_time = SampleTime::continuous();
+    spec.blocks.push_back(injection);
+    lin.inputs.push_back(id + ".y");
+    lin.outputs.push_back(p.block + "." + p.port);
+    offset.push_back(total);
+    total += p.width;
+  }
+  std::vector<int> keep;
+  for (const auto& [port, element] : selected_) keep.push_back(offset[static_cast<std::size_t>(port)] + element);
+  LinearModel m = keep_channels(linearize(std::move(spec), lin), keep);
+  for (std::size_t c = 0; c < channels_.size(); ++c)
+    if (!depends_on_injection(m, static_cast<int>(c)))
+      throw InputError(ErrorLocation{source_->file(), ports_[static_cast<std::size_t>(selected_[c].first)].block, "--break"},
+                       channels_[c] + " is not in a loop: with the links opened, nothing that reaches it depends on it");
+  return m;
+}
+
+MultiLoopResult MultiLoopAnalysis::run(const std::vector<Override>& extra) const {
+  const LinearModel m = model(extra);
+  MultiLoopResult r;
+  r.file = source_->file();
+  r.channels = channels_;
+  r.sample_period = m.sample_period;
+  LoopGrid grid;
+  grid.points = options_.points;
+  grid.w_min = options_.w_min, grid.w_max = options_.w_max;
+  frequency_range(m, grid.w_min, grid.w_max);
+  for (std::size_t c = 0; c < channels_.size(); ++c) {
+    LoopResult one = loop_margins(keep_channels(m, {static_cast<int>(c)}), 0, grid);
+    one.file = r.file;
+    one.port = channels_[c];
+    r.each.push_back(std::move(one));
+  }
+  const Eigen::Index n = m.A.rows(), k = static_cast<Eigen::Index>(channels_.size());
+  const double T = m.sample_period;
+  const int points = std::max(grid.points, 16);
+  r.smallest = INFINITY;
+  for (int i = 0; i < points; ++i) {
+    const double w = grid.w_min * std::pow(grid.w_max / grid.w_min, static_cast<double>(i) / (points - 1));
+    const Complex s = T > 0 ? std::exp(Complex(0.0, w * T)) : Complex(0.0, w);
+    Eigen::MatrixXcd Tw = m.D.cast<Complex>();
+    if (n > 0) {
+      Eigen::MatrixXcd M = -m.A.cast<Complex>();
+      M.diagonal().array() += s;
+      Tw += m.C.cast<Complex>() * M.partialPivLu().solve(m.B.cast<Complex>());
+    }
+    const Eigen::MatrixXcd return_difference = Eigen::MatrixXcd::Identity(k, k) - Tw;  // I + L, L = -T
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXcd>(return_difference).singularValues();
+    r.w.push_back(w);
+    r.sigma_max.push_back(sv[0]);
+    r.sigma_min.push_back(sv[k - 1]);
+    if (sv[k - 1] < r.smallest) r.smallest = sv[k - 1], r.smallest_w = w;
+  }
   return r;
 }
 

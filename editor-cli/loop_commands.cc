@@ -1,5 +1,6 @@
 // loop: a feedback loop broken at a port, its Bode and Nyquist data, gain and phase margins,
 // and margins against a swept parameter (analysis/loop.h, docs/analysis.md).
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -22,7 +23,8 @@ using namespace aeroblocks::analysis;
 namespace {
 
 struct LoopCli {
-  std::string diagram, break_port, sweep, require, out, about = "equilibrium";
+  std::string diagram, sweep, require, out, about = "equilibrium";
+  std::vector<std::string> breaks;
   std::vector<std::string> sets;
   int points = 2000;
   bool quiet = false;
@@ -122,10 +124,116 @@ void write_response(const LoopResult& r, const Requirement& req, const fs::path&
   plot(nyquist, dir / "nyquist", written);
 }
 
-void run_loop(const LoopCli& o) {
+// Several channels: loop-at-a-time margins and the singular values of the return difference.
+void run_multi_loop(const LoopCli& o) {
   auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.diagram));
   LoopOptions options;
-  options.break_port = o.break_port;
+  for (const auto& s : o.sets) options.overrides.push_back(source->resolve_override(s));
+  options.linearize.about = o.about == "initial" ? OperatingPoint::kInitial : OperatingPoint::kEquilibrium;
+  options.points = o.points;
+  const Requirement req = parse_requirement(o.require, source->file());
+  const MultiLoopAnalysis analysis(source, o.breaks, options);
+  const fs::path dir = o.out.empty() ? fs::path("out") / (fs::path(o.diagram).stem().string() + "_loop") : fs::path(o.out);
+  fs::create_directories(dir);
+  std::vector<std::string> written;
+  auto folder = [](const std::string& channel) {
+    std::string f;
+    for (char c : channel) f += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_') ? c : '_';
+    return f;
+  };
+  if (o.sweep.empty()) {
+    const MultiLoopResult r = analysis.run();
+    for (const auto& one : r.each) {
+      const fs::path sub = dir / folder(one.port);
+      fs::create_directories(sub);
+      write_response(one, req, sub, written);
+    }
+    std::ofstream csv(dir / "sigma.csv");
+    if (!csv) throw RunError("cannot write " + (dir / "sigma.csv").string());
+    csv << "w_rad_s,f_hz,sigma_min_I_plus_L,sigma_max_I_plus_L\n";
+    std::vector<double> logw;
+    for (std::size_t i = 0; i < r.w.size(); ++i) {
+      csv << number(r.w[i]) << "," << number(r.w[i] / (2 * M_PI)) << "," << number(r.sigma_min[i]) << "," << number(r.sigma_max[i]) << "\n";
+      logw.push_back(std::log10(r.w[i]));
+    }
+    written.push_back((dir / "sigma.csv").string());
+    if (plot::available()) {
+      plot::Figure fig;
+      fig.title = "return difference I + L, loop broken at " + std::to_string(r.channels.size()) + " channels";
+      fig.x_label = "log10 w [rad/s]";
+      plot::Panel p{"singular values of I + L(jw)", "sigma", {{"sigma_min", logw, r.sigma_min, ""}, {"sigma_max", logw, r.sigma_max, ""}}, {}, {}};
+      fig.panels = {p};
+      plot(fig, dir / "sigma", written);
+    }
+    if (o.quiet) return;
+    std::cout << r.file << ": " << r.channels.size() << " channels"
+              << (r.sample_period > 0 ? ", sampled-data over " + significant(r.sample_period, 6) + " s" : std::string(", continuous")) << "\n";
+    for (const auto& one : r.each) {
+      std::cout << one.port << " (the others closed): " << margin_line("gain margin", one.gain, "dB") << "\n";
+      std::cout << one.port << " (the others closed): " << margin_line("phase margin", one.phase, "deg") << "\n";
+    }
+    std::cout << "smallest sigma_min(I + L) " << significant(r.smallest, 7) << " at " << significant(r.smallest_w, 7) << " rad/s: every channel at once tolerates gains in ["
+              << significant(r.guaranteed_gain_low_db(), 4) << ", "
+              << (std::isfinite(r.guaranteed_gain_high_db()) ? significant(r.guaranteed_gain_high_db(), 4) : std::string("inf")) << "] dB or phases within +/- "
+              << significant(r.guaranteed_phase_deg(), 4) << " deg\n";
+    for (const auto& w : written) std::cout << "wrote " << w << "\n";
+    return;
+  }
+  const SweepSpec sweep = parse_sweep(o.sweep);
+  const std::string key = source->resolve_parameter(sweep.name);
+  std::ofstream csv(dir / "margins.csv");
+  if (!csv) throw RunError("cannot write " + (dir / "margins.csv").string());
+  csv << sweep.name;
+  for (const auto& c : analysis.channels()) csv << "," << c << "_gain_margin_db," << c << "_phase_margin_deg";
+  csv << ",sigma_min_I_plus_L,sigma_min_w_rad_s\n";
+  std::vector<std::vector<double>> gm(analysis.channels().size()), pm(analysis.channels().size());
+  std::vector<double> sig;
+  for (double v : sweep.values) {
+    const MultiLoopResult r = analysis.run({{key, override_number(v)}});
+    csv << number(v);
+    for (std::size_t c = 0; c < r.each.size(); ++c) {
+      const auto& e = r.each[c];
+      csv << "," << (e.gain.exists ? number(e.gain.value) : "") << "," << (e.phase.exists ? number(e.phase.value) : "");
+      gm[c].push_back(e.gain.exists ? e.gain.value : NAN);
+      pm[c].push_back(e.phase.exists ? e.phase.value : NAN);
+    }
+    csv << "," << number(r.smallest) << "," << number(r.smallest_w) << "\n";
+    sig.push_back(r.smallest);
+  }
+  written.push_back((dir / "margins.csv").string());
+  if (plot::available()) {
+    plot::Figure fig;
+    fig.title = "loop-at-a-time margins and sigma_min(I + L) against " + sweep.name;
+    fig.x_label = key;
+    plot::Panel g{"gain margin (each channel, the others closed)", "GM [dB]", {}, {}, {}};
+    plot::Panel p{"phase margin (each channel, the others closed)", "PM [deg]", {}, {}, {}};
+    for (std::size_t c = 0; c < gm.size(); ++c) {
+      g.series.push_back({analysis.channels()[c], sweep.values, gm[c], ""});
+      p.series.push_back({analysis.channels()[c], sweep.values, pm[c], ""});
+    }
+    if (req.given) {
+      g.series.push_back({significant(req.gain_db, 3) + " dB required", {sweep.values.front(), sweep.values.back()}, {req.gain_db, req.gain_db}, "#cc0000"});
+      p.series.push_back({significant(req.phase_deg, 3) + " deg required", {sweep.values.front(), sweep.values.back()}, {req.phase_deg, req.phase_deg}, "#cc0000"});
+    }
+    plot::Panel s{"smallest singular value of I + L over w", "sigma_min", {{"sigma_min(I + L)", sweep.values, sig, ""}}, {}, {}};
+    fig.panels = {g, p, s};
+    plot(fig, dir / "margins", written);
+  } else {
+    std::cerr << "note: " << plot::unavailable_reason() << "; tables only\n";
+  }
+  if (o.quiet) return;
+  std::cout << source->file() << ": " << analysis.channels().size() << " channels, " << sweep.values.size() << " values of " << sweep.name << " (" << key << ")\n";
+  for (const auto& w : written) std::cout << "wrote " << w << "\n";
+}
+
+void run_loop(const LoopCli& o) {
+  if (o.breaks.size() > 1) {
+    run_multi_loop(o);
+    return;
+  }
+  auto source = std::make_shared<const DiagramSource>(DiagramSource::from_file(o.diagram));
+  LoopOptions options;
+  options.break_port = o.breaks.front();
   for (const auto& s : o.sets) options.overrides.push_back(source->resolve_override(s));
   options.linearize.about = o.about == "initial" ? OperatingPoint::kInitial : OperatingPoint::kEquilibrium;
   options.points = o.points;
@@ -171,7 +279,7 @@ void run_loop(const LoopCli& o) {
   written.push_back((dir / "margins.csv").string());
   if (plot::available()) {
     plot::Figure fig;
-    fig.title = "margins against " + sweep.name + ", loop broken at " + o.break_port;
+    fig.title = "margins against " + sweep.name + ", loop broken at " + options.break_port;
     fig.x_label = key;
     plot::Panel g{"gain margin", "GM [dB]", {{"gain margin", sweep.values, gm, ""}}, {}, {}};
     plot::Panel p{"phase margin", "PM [deg]", {{"phase margin", sweep.values, pm, ""}}, {}, {}};
@@ -183,7 +291,7 @@ void run_loop(const LoopCli& o) {
     plot(fig, dir / "margins", written);
   }
   if (o.quiet) return;
-  std::cout << source->file() << ": loop broken at " << o.break_port << ", " << sweep.values.size() << " values of " << sweep.name << " (" << key << ")\n";
+  std::cout << source->file() << ": loop broken at " << options.break_port << ", " << sweep.values.size() << " values of " << sweep.name << " (" << key << ")\n";
   std::cout << "smallest " << margin_line("gain margin", worst_gain, "dB")
             << (worst_gain.exists ? " (" + sweep.name + " = " + significant(worst_gain_at, 6) + ")" : std::string()) << "\n";
   std::cout << "smallest " << margin_line("phase margin", worst_phase, "deg")
@@ -201,7 +309,10 @@ void add_loop_commands(CLI::App& app) {
   auto o = std::make_shared<LoopCli>();
   auto* cmd = app.add_subcommand("loop", "a loop broken at a port: Bode, Nyquist, gain and phase margins (and against a sweep)");
   cmd->add_option("diagram", o->diagram, "diagram file (.json)")->required();
-  cmd->add_option("--break", o->break_port, "BLOCK.PORT (or BLOCK.PORT[i]) where the loop is broken and measured")->required();
+  cmd->add_option("--break", o->breaks,
+                  "BLOCK.PORT (or BLOCK.PORT[i]) where the loop is broken and measured; repeat for several channels "
+                  "(loop-at-a-time margins and the singular values of I + L)")
+      ->required();
   cmd->add_option("--set", o->sets, "NAME=VALUE: a diagram parameter, BLOCK.PARAM, or a parameter NAME that one block sets");
   cmd->add_option("--sweep", o->sweep, "NAME=FROM:TO:STEP (or NAME=v1,v2,...): margins against it");
   cmd->add_option("--require", o->require, "GAIN dB,PHASE deg, e.g. 6dB,45deg: marked on the plots and checked");

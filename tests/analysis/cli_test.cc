@@ -246,4 +246,27 @@ TEST(AnalysisCli, ParetoDesignBadInputExitsTwoNamingTheField) {
   fs::remove_all(dir);
 }
 
+// Several --break channels: loop-at-a-time lines per channel, sigma.csv, and bad channels.
+TEST(AnalysisCli, LoopWithSeveralChannelsWritesTheReturnDifference) {
+  const fs::path dir = fs::temp_directory_path() / ("aeroblocks_multiloop_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  auto o = run("loop " + kDiagrams + "bact_digital_pi.json --break pseudo.q[0] --break pseudo.q[1] --set V=100 --out " + dir.string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("pseudo.q[0] (the others closed): gain margin "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("pseudo.q[1] (the others closed): phase margin "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("smallest sigma_min(I + L) "), std::string::npos) << o.out;
+  const auto rows = csv_rows(dir / "sigma.csv");
+  ASSERT_EQ(rows.size(), 2001u);
+  EXPECT_EQ(rows[0][2], "sigma_min_I_plus_L");
+  for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_LE(std::stod(rows[i][2]), std::stod(rows[i][3]));
+  EXPECT_TRUE(fs::exists(dir / "pseudo.q_0_" / "bode.csv"));
+  o = run("loop " + kDiagrams + "bact_digital_pi.json --break pseudo.q[0] --break wing.E --set V=100 --out " + dir.string());
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("wing.E is not in a loop"), std::string::npos) << o.err;
+  o = run("loop " + kDiagrams + "bact_digital_pi.json --break pseudo.q[0] --break pseudo.q[0] --out " + dir.string());
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("given twice"), std::string::npos) << o.err;
+  fs::remove_all(dir);
+}
+
 }  // namespace

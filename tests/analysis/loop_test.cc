@@ -191,3 +191,87 @@ TEST(LoopBact, AnalogMarginsAgainstSpeedPutAClosedLoopRootOnTheImaginaryAxis) { 
 TEST(LoopBact, DigitalMarginsAgainstSpeedPutAClosedLoopRootOnTheUnitCircle) { check("bact_digital_pi.json", "hold.y"); }
 
 }  // namespace aeroblocks::bact_margins
+
+// Several channels. Two independent PI loops side by side: each channel's loop-at-a-time
+// margins are its own closed form, and sigma_min(I + L(jw)) of the diagonal L is
+// min(|1 + L1|, |1 + L2|). The BACT digital loop broken at both elements of pseudo.q: each
+// element with the other closed satisfies 1 + L_0 = det(I + L) / (1 + L_11), the Schur
+// complement of the 2 x 2 frequency response (computed here from the model with both open).
+namespace aeroblocks::multi_loop {
+
+using json = nlohmann::ordered_json;
+using Complex = std::complex<double>;
+
+json two_pi_loops(double w_a, double w_b) {
+  json blocks = json::array(), links = json::array();
+  for (const auto& [name, w0] : {std::pair<std::string, double>{"a", w_a}, {"b", w_b}}) {
+    blocks.push_back({{"id", "plant_" + name}, {"type", "continuous.transfer_function"},
+                      {"params", {{"num", {w0 * w0}}, {"den", {1.0, 2 * 0.3 * w0, w0 * w0}}}}});
+    blocks.push_back({{"id", "pi_" + name}, {"type", "continuous.transfer_function"}, {"params", {{"num", {1.0, 0.5}}, {"den", {1.0, 0.0}}}}});
+    blocks.push_back({{"id", "neg_" + name}, {"type", "math.gain"}, {"params", {{"k", -1.0}}}});
+    links.push_back({{"from", "plant_" + name + ".y"}, {"to", "neg_" + name + ".u"}});
+    links.push_back({{"from", "neg_" + name + ".y"}, {"to", "pi_" + name + ".u"}});
+    links.push_back({{"from", "pi_" + name + ".y"}, {"to", "plant_" + name + ".u"}});
+  }
+  return {{"format", "aeroblocks/1"}, {"name", "two_loops"}, {"time", {{"start", 0.0}, {"stop", 1.0}}},
+          {"blocks", blocks}, {"links", links}, {"record", json::array()}};
+}
+
+Complex closed_form(double w0, double w) {
+  const Complex s(0.0, w);
+  return (1.0 + 0.5 / s) * w0 * w0 / (s * s + 2 * 0.3 * w0 * s + w0 * w0);
+}
+
+TEST(MultiLoop, IndependentLoopsHaveTheirOwnMarginsAndTheSmallerReturnDifference) {
+  auto source = std::make_shared<const analysis::DiagramSource>(two_pi_loops(2.0, 5.0), "two.json");
+  analysis::LoopOptions o;
+  o.points = 400;
+  const analysis::MultiLoopAnalysis multi(source, {"plant_a.y", "plant_b.y"}, o);
+  const auto r = multi.run();
+  ASSERT_EQ(r.each.size(), 2u);
+  for (std::size_t c = 0; c < 2; ++c) {
+    o.break_port = c == 0 ? "plant_a.y" : "plant_b.y";
+    const auto single = analysis::LoopAnalysis(source, o).run();
+    ASSERT_TRUE(single.phase.exists);
+    EXPECT_NEAR(r.each[c].phase.value, single.phase.value, 1e-9);
+    EXPECT_NEAR(r.each[c].phase.frequency, single.phase.frequency, 1e-9);
+    // and the closed form at the crossover: |L| = 1, PM = 180 + arg L
+    const Complex L = closed_form(c == 0 ? 2.0 : 5.0, r.each[c].phase.frequency);
+    EXPECT_NEAR(std::abs(L), 1.0, 1e-9);
+    EXPECT_NEAR(r.each[c].phase.value, 180.0 + std::arg(L) * 180.0 / M_PI, 1e-6);
+  }
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.w.size(); ++i) {
+    const double expected = std::min(std::abs(1.0 + closed_form(2.0, r.w[i])), std::abs(1.0 + closed_form(5.0, r.w[i])));
+    worst = std::max(worst, std::abs(r.sigma_min[i] - expected) / expected);
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(r.smallest, 0.0);
+  EXPECT_NEAR(r.guaranteed_phase_deg(), 2.0 * std::asin(r.smallest / 2.0) * 180.0 / M_PI, 1e-12);
+}
+
+TEST(MultiLoop, EachChannelWithTheOthersClosedIsTheSchurComplementOfTheFullResponse) {
+  auto source = std::make_shared<const analysis::DiagramSource>(
+      analysis::DiagramSource::from_file(std::string(::aeroblocks::testing::source_dir()) + "/diagrams/bact_digital_pi.json"));
+  analysis::LoopOptions o;
+  o.linearize.about = analysis::OperatingPoint::kEquilibrium;
+  o.overrides = {{"aero.V", "100"}};
+  const analysis::MultiLoopAnalysis multi(source, {"pseudo.q"}, o);  // both elements
+  ASSERT_EQ(multi.channels(), (std::vector<std::string>{"pseudo.q[0]", "pseudo.q[1]"}));
+  const auto m = multi.model();
+  o.break_port = "pseudo.q[0]";
+  const analysis::LoopAnalysis first(source, o);
+  const auto m0 = first.model();
+  for (double w : {1.0, 15.0, 19.5, 100.0}) {
+    const Complex z = std::exp(Complex(0.0, w * m.sample_period));
+    Eigen::MatrixXcd M = -m.A.cast<Complex>();
+    M.diagonal().array() += z;
+    const Eigen::MatrixXcd T = m.C.cast<Complex>() * M.partialPivLu().solve(m.B.cast<Complex>()) + m.D.cast<Complex>();
+    const Eigen::MatrixXcd R = Eigen::MatrixXcd::Identity(2, 2) - T;  // I + L
+    const Complex expected = R.determinant() / R(1, 1);
+    const Complex got = 1.0 + analysis::loop_response(m0, 0, w);
+    EXPECT_LT(std::abs(got - expected), 1e-9 * std::abs(expected)) << "w = " << w;
+  }
+}
+
+}  // namespace aeroblocks::multi_loop
