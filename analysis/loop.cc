@@ -281,7 +281,7 @@ LoopResult loop_margins(const LinearModel& m, int element, const LoopGrid& grid)
     const double wa = r.w[i], wb = r.w[i + 1];
     const Complex La = r.L[i], Lb = r.L[i + 1];
     // Gain crossover |L| = 1: the phase margin there.
-    if ((magnitude_minus_one(La) < 0) != (magnitude_minus_one(Lb) < 0)) {
+    if ((std::norm(La) < 1.0) != (std::norm(Lb) < 1.0)) {  // |L| = 1 crossed (|L|^2: no hypot)
       const double w = bisect([&](double v) { return magnitude_minus_one(L(v)); }, wa, wb, grid.relative_tolerance);
       double pm = 180.0 + std::arg(L(w)) * 180.0 / M_PI;
       if (pm > 180.0) pm -= 360.0;
