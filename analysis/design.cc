@@ -143,7 +143,8 @@ GainDesign::GainDesign(std::shared_ptr<const DiagramSource> source, DesignSetup 
   const auto& pi = compiled->blocks[static_cast<std::size_t>(compiled->find_block(controller_))];
   if (pi.kind == RateKind::kDiscrete)
     throw InputError(ErrorLocation{source_->file(), controller_, "sample_time"},
-                     "the design works on the continuous loop; remove the controller's sample_time (or design the analog twin)");
+                     "the target-V-g design works on the continuous loop; remove the controller's sample_time (or design the analog twin), "
+                     "or give an \"aeroblocks-objectives/1\" file (--target, docs/analysis.md), whose design takes the sampled-data loop");
   n_ = pi.input_width.front();
 
   Eigen::VectorXd scale = Eigen::VectorXd::Constant(num_gains(), target.gain_limit);
@@ -537,8 +538,9 @@ ParetoDesign::ParetoDesign(std::shared_ptr<const DiagramSource> source, Objectiv
     auto& t = file_.tunable[i];
     const std::string where = "tunable/" + std::to_string(i) + "/param";
     const nlohmann::ordered_json* block = nullptr;
-    for (const auto& b : doc["blocks"])
-      if (b.value("id", "") == t.block) block = &b;
+    if (doc.contains("blocks") && doc["blocks"].is_array())
+      for (const auto& b : doc["blocks"])
+        if (b.value("id", "") == t.block) block = &b;
     if (!block) throw InputError(ErrorLocation{file_.file, t.block, where}, "no block '" + t.block + "' in " + source_->file() + did_you_mean(t.block, ids));
     if (!block->contains("params") || !(*block)["params"].contains(t.param)) {
       std::vector<std::string> names;
@@ -812,6 +814,7 @@ double ParetoDesign::quantity(const DesignQuantity& q, const Eigen::VectorXd& x)
     case QuantityKind::kGainMargin:
     case QuantityKind::kPhaseMargin: {
       const auto it = std::find(quantities_.begin(), quantities_.end(), &q);
+      if (it == quantities_.end()) throw RunError("ParetoDesign::quantity: a margin quantity not of this design's file");
       const auto& loops = *loops_[static_cast<std::size_t>(loop_of_[static_cast<std::size_t>(it - quantities_.begin())])];
       return margin(loops, q.kind == QuantityKind::kGainMargin, x);
     }

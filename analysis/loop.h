@@ -23,7 +23,7 @@
 namespace aeroblocks::analysis {
 
 struct LoopOptions {
-  std::string break_port;           // BLOCK.PORT, or BLOCK.PORT[i] for one element of a vector port
+  std::string break_port;           // BLOCK.PORT, or BLOCK.PORT[i] for one element of a vector port (the others closed)
   std::vector<Override> overrides;  // --set
   LinearizeOptions linearize;       // operating point and discrete policy
   int points = 2000;                // frequency grid (log-spaced)
