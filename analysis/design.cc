@@ -58,7 +58,7 @@ DesignTarget parse_target(const nlohmann::json& doc, const std::string& file) {
   if (doc.value("format", "") != "aeroblocks-target/1")
     fail("format", "expected \"aeroblocks-target/1\"");
   static const std::vector<std::string> known = {"format", "description", "parameter", "sweep", "D_max",
-                                                 "gain_limit", "other_modes_g_max", "modes"};
+                                                 "gain_limit", "other_modes_g_max", "modes", "tunable"};
   for (auto it = doc.begin(); it != doc.end(); ++it)
     if (std::find(known.begin(), known.end(), it.key()) == known.end())
       fail(it.key(), "unknown member" + did_you_mean(it.key(), known));
@@ -83,6 +83,20 @@ DesignTarget parse_target(const nlohmann::json& doc, const std::string& file) {
   if (doc.contains("other_modes_g_max")) {
     if (doc["other_modes_g_max"].is_null()) t.other_modes_g_max.reset();
     else t.other_modes_g_max = number(doc["other_modes_g_max"], "other_modes_g_max");
+  }
+  if (doc.contains("tunable")) {
+    const auto& tu = doc["tunable"];
+    if (!tu.is_object()) fail("tunable", "expected {\"proportional\": \"BLOCK.PARAM\", \"integral\": \"BLOCK.PARAM\"}");
+    for (auto it = tu.begin(); it != tu.end(); ++it)
+      if (it.key() != "proportional" && it.key() != "integral") fail("tunable/" + it.key(), "unknown member (expected proportional, integral)");
+    for (const char* k : {"proportional", "integral"}) {
+      const std::string f = std::string("tunable/") + k;
+      if (!tu.contains(k) || !tu[k].is_string()) fail(f, "expected \"BLOCK.PARAM\"");
+      const std::string v = tu[k].get<std::string>();
+      const auto dot = v.find('.');
+      if (dot == std::string::npos || dot == 0 || dot + 1 == v.size()) fail(f, "expected \"BLOCK.PARAM\", got \"" + v + "\"");
+      (std::string(k) == "proportional" ? t.proportional : t.integral) = v;
+    }
   }
   if (!doc.contains("modes") || !doc["modes"].is_array() || doc["modes"].empty())
     fail("modes", "expected a non-empty list of target modes");
@@ -123,29 +137,66 @@ GainDesign::GainDesign(std::shared_ptr<const DiagramSource> source, DesignSetup 
     : source_(std::move(source)), setup_(std::move(setup)) {
   const auto& target = setup_.target;
   key_ = source_->resolve_parameter(target.parameter);
-  // The controller: the named block, or the diagram's only control.pi.
   auto compiled = source_->compile(setup_.overrides);
-  std::vector<std::string> pis;
-  for (const auto& cb : compiled->blocks)
-    if (cb.block->type() == "control.pi") pis.push_back(cb.id);
-  if (setup_.controller.empty()) {
-    if (pis.size() != 1)
-      throw InputError(ErrorLocation{source_->file(), "", "--controller"},
-                       pis.empty() ? "the diagram has no control.pi block to design"
-                                   : "the diagram has " + std::to_string(pis.size()) + " control.pi blocks; choose one with --controller");
-    controller_ = pis.front();
+  if (!target.proportional.empty()) {
+    // Declared parameter paths: no block type is assumed.
+    if (!setup_.controller.empty())
+      throw InputError(ErrorLocation{target.file, "", "--controller"}, "the target declares its tunable parameters (\"tunable\"); drop --controller");
+    const auto& doc = source_->document();
+    std::vector<std::string> ids;
+    for (const auto& cb : compiled->blocks) ids.push_back(cb.id);
+    int widths[2] = {0, 0};
+    const std::string* paths[2] = {&target.proportional, &target.integral};
+    for (int k = 0; k < 2; ++k) {
+      const std::string& path = *paths[k];
+      const std::string block = path.substr(0, path.find('.')), param = path.substr(path.find('.') + 1);
+      const std::string field = k == 0 ? "tunable/proportional" : "tunable/integral";
+      const nlohmann::ordered_json* value = nullptr;
+      if (doc.contains("blocks") && doc["blocks"].is_array())
+        for (const auto& b : doc["blocks"])
+          if (b.value("id", "") == block && b.contains("params") && b["params"].contains(param)) value = &b["params"][param];
+      if (value == nullptr)
+        throw InputError(ErrorLocation{target.file, block, field},
+                         "no block '" + block + "' setting '" + param + "' in " + source_->file() + did_you_mean(block, ids));
+      if (value->is_number()) widths[k] = 1;
+      else if (value->is_array() && !value->empty() && std::all_of(value->begin(), value->end(), [](const auto& e) { return e.is_number(); }))
+        widths[k] = static_cast<int>(value->size());
+      else
+        throw InputError(ErrorLocation{target.file, block, field}, "'" + path + "' is " + value->dump() + ": expected a number or a list of numbers");
+    }
+    if (widths[0] != widths[1])
+      throw InputError(ErrorLocation{target.file, "", "tunable/integral"},
+                       "D_P has " + std::to_string(widths[0]) + " values and D_I " + std::to_string(widths[1]) + ": J pairs them, they must match");
+    controller_ = target.proportional.substr(0, target.proportional.find('.'));
+    kp_path_ = target.proportional;
+    ki_path_ = target.integral;
+    n_ = widths[0];
   } else {
-    controller_ = setup_.controller;
-    if (std::find(pis.begin(), pis.end(), controller_) == pis.end())
-      throw InputError(ErrorLocation{source_->file(), controller_, "--controller"},
-                       "no control.pi block with this id" + did_you_mean(controller_, pis));
+    // The controller: the named block, or the diagram's only control.pi.
+    std::vector<std::string> pis;
+    for (const auto& cb : compiled->blocks)
+      if (cb.block->type() == "control.pi") pis.push_back(cb.id);
+    if (setup_.controller.empty()) {
+      if (pis.size() != 1)
+        throw InputError(ErrorLocation{source_->file(), "", "--controller"},
+                         pis.empty() ? "the diagram has no control.pi block to design (or declare \"tunable\" paths in the target)"
+                                     : "the diagram has " + std::to_string(pis.size()) + " control.pi blocks; choose one with --controller");
+      controller_ = pis.front();
+    } else {
+      controller_ = setup_.controller;
+      if (std::find(pis.begin(), pis.end(), controller_) == pis.end())
+        throw InputError(ErrorLocation{source_->file(), controller_, "--controller"},
+                         "no control.pi block with this id" + did_you_mean(controller_, pis));
+    }
+    const auto& pi = compiled->blocks[static_cast<std::size_t>(compiled->find_block(controller_))];
+    if (pi.kind == RateKind::kDiscrete)
+      throw InputError(ErrorLocation{source_->file(), controller_, "sample_time"},
+                       "the target-V-g design works on the continuous loop; remove the controller's sample_time (or design the analog twin), "
+                       "or give an \"aeroblocks-objectives/1\" file (--target, docs/analysis.md), whose design takes the sampled-data loop");
+    n_ = pi.input_width.front();
+    kp_path_ = controller_ + ".kp";
+    ki_path_ = controller_ + ".ki";
   }
-  const auto& pi = compiled->blocks[static_cast<std::size_t>(compiled->find_block(controller_))];
-  if (pi.kind == RateKind::kDiscrete)
-    throw InputError(ErrorLocation{source_->file(), controller_, "sample_time"},
-                     "the target-V-g design works on the continuous loop; remove the controller's sample_time (or design the analog twin), "
-                     "or give an \"aeroblocks-objectives/1\" file (--target, docs/analysis.md), whose design takes the sampled-data loop");
-  n_ = pi.input_width.front();
 
   Eigen::VectorXd scale = Eigen::VectorXd::Constant(num_gains(), target.gain_limit);
   StructureOptions so;
@@ -170,8 +221,8 @@ GainDesign::GainDesign(std::shared_ptr<const DiagramSource> source, DesignSetup 
 
 std::vector<Override> GainDesign::gain_overrides(const Eigen::VectorXd& gains) const {
   std::vector<Override> o = setup_.overrides;
-  o.push_back({controller_ + ".kp", vector_text(gains.head(n_))});
-  o.push_back({controller_ + ".ki", vector_text(gains.tail(n_))});
+  o.push_back({kp_path_, vector_text(gains.head(n_))});
+  o.push_back({ki_path_, vector_text(gains.tail(n_))});
   return o;
 }
 
@@ -302,6 +353,22 @@ DesignResult optimize(const GainDesign& design, const GaOptions& options) {
   result.best_by_generation = outcome.best_by_generation;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
+}
+
+void write_gain_paths(const std::filesystem::path& path, const std::string& proportional, const std::string& integral,
+                      const Eigen::VectorXd& kp, const Eigen::VectorXd& ki) {
+  std::vector<TunableParameter> t(2);
+  const std::string* paths[2] = {&proportional, &integral};
+  for (int k = 0; k < 2; ++k) {
+    t[k].path = *paths[k];
+    t[k].block = paths[k]->substr(0, paths[k]->find('.'));
+    t[k].param = paths[k]->substr(paths[k]->find('.') + 1);
+    t[k].width = static_cast<int>((k == 0 ? kp : ki).size());
+    t[k].is_list = true;
+  }
+  Eigen::VectorXd x(kp.size() + ki.size());
+  x << kp, ki;
+  write_parameters(path, t, x);
 }
 
 void write_gains(const std::filesystem::path& path, const std::string& controller, const Eigen::VectorXd& kp,

@@ -54,6 +54,9 @@ struct DesignTarget {
   double gain_limit = 1.0;    // bounds of the search: |gain| <= gain_limit
   std::optional<double> other_modes_g_max = 0.0;  // every other mode must keep g <= this (null: free)
   std::vector<TargetMode> modes;
+  // "tunable": {"proportional": "BLOCK.PARAM", "integral": "BLOCK.PARAM"}: the D_P and D_I of J
+  // as parameter paths (any block); empty: kp and ki of the diagram's control.pi.
+  std::string proportional, integral;
 };
 DesignTarget read_target(const std::filesystem::path& path);
 DesignTarget parse_target(const nlohmann::json& document, const std::string& file);
@@ -90,7 +93,9 @@ class GainDesign {
 
   int num_gains() const { return 2 * n_; }  // [kp..., ki...]
   int num_measurements() const { return n_; }
-  const std::string& controller() const { return controller_; }
+  const std::string& controller() const { return controller_; }  // the block of D_P
+  const std::string& proportional_path() const { return kp_path_; }  // "pi.kp"
+  const std::string& integral_path() const { return ki_path_; }      // "pi.ki"
   const DesignTarget& target() const { return setup_.target; }
   const std::string& parameter_key() const { return key_; }
   const ParametricStateMatrix& model() const { return *model_; }
@@ -106,7 +111,7 @@ class GainDesign {
  private:
   std::shared_ptr<const DiagramSource> source_;
   DesignSetup setup_;
-  std::string key_, controller_;
+  std::string key_, controller_, kp_path_, ki_path_;
   int n_ = 0;
   std::unique_ptr<ParametricStateMatrix> model_;
   std::vector<std::vector<Eigen::MatrixXd>> terms_;  // [sweep index][0 .. gains]
@@ -130,6 +135,9 @@ DesignResult optimize(const GainDesign& design, const GaOptions& options);
 // keys (2-space indent).
 void write_gains(const std::filesystem::path& diagram, const std::string& controller, const Eigen::VectorXd& kp,
                  const Eigen::VectorXd& ki);
+// The same for the parameter paths BLOCK.PARAM of D_P and D_I (lists).
+void write_gain_paths(const std::filesystem::path& diagram, const std::string& proportional, const std::string& integral,
+                      const Eigen::VectorXd& kp, const Eigen::VectorXd& ki);
 
 // ====================================================================== multi-objective
 // `design` with a file of format "aeroblocks-objectives/1" (docs/analysis.md): the Pareto

@@ -486,8 +486,8 @@ void run_design(const DesignCli& o) {
               curves, markers, dir / "design", written);
   }
   if (!o.write_gains.empty()) {
-    write_gains(o.write_gains, design.controller(), kp, ki);
-    written.push_back(o.write_gains + " (" + design.controller() + ".kp, " + design.controller() + ".ki)");
+    write_gain_paths(o.write_gains, design.proportional_path(), design.integral_path(), kp, ki);
+    written.push_back(o.write_gains + " (" + design.proportional_path() + ", " + design.integral_path() + ")");
   }
   if (o.quiet) return;
   auto speed = [&](const FlutterResult& r) {

@@ -170,6 +170,48 @@ TEST(Design, WriteGainsKeepsTheKeyOrder) {
   fs::remove(copy);
 }
 
+// "tunable" paths instead of the control.pi lookup: the same J to the last bit (the same
+// overrides reach the same block), and bad paths name the field.
+TEST(Design, DeclaredTunablePathsGiveTheSameObjectiveAsTheControlPiLookup) {
+  DesignSetup setup;
+  setup.target = small_target();
+  setup.target.proportional = "pi.kp";
+  setup.target.integral = "pi.ki";
+  const GainDesign declared(source("bact_analog_pi.json"), setup);
+  EXPECT_EQ(declared.proportional_path(), "pi.kp");
+  DesignSetup lookup = setup;  // no declaration: the diagram's only control.pi
+  lookup.target.proportional.clear();
+  lookup.target.integral.clear();
+  const GainDesign found(source("bact_analog_pi.json"), lookup);
+  EXPECT_EQ(found.controller(), "pi");
+  Eigen::VectorXd g(4);
+  g << -2.0, -5.5, -1.0, 2.5;
+  EXPECT_EQ(declared.evaluate(g).J, found.evaluate(g).J);
+  auto field_of = [&](const std::string& p, const std::string& i, const std::string& controller = "") {
+    DesignSetup bad = setup;
+    bad.target.proportional = p;
+    bad.target.integral = i;
+    bad.controller = controller;
+    try {
+      GainDesign(source("bact_analog_pi.json"), bad);
+    } catch (const InputError& e) {
+      return e.where().field;
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(field_of("pi.kd", "pi.ki"), "tunable/proportional");
+  EXPECT_EQ(field_of("pi.kp", "aero.V"), "tunable/integral");  // an expression, not numbers
+  EXPECT_EQ(field_of("pi.kp", "pi.ki", "pi"), "--controller");
+  nlohmann::json t = nlohmann::json::parse(read_json_file(kDir + "targets/bact_target.json").dump());
+  t["tunable"] = {{"proportional", "pi.kp"}, {"integral", "pi"}};
+  try {
+    parse_target(t, "t.json");
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "tunable/integral");
+  }
+}
+
 TEST(Design, TargetErrorsNameTheField) {
   nlohmann::json t = {{"format", "aeroblocks-target/1"},
                       {"sweep", {{"from", 20}, {"to", 160}, {"step", 1}}},
