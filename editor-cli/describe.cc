@@ -87,6 +87,7 @@ BlockDescription describe_block(const std::string& type) {
     pd.reference = p.reference_path;
     pd.choices = p.choices;
     if (p.default_value) pd.default_value = *p.default_value;
+    pd.required = !p.default_value;
     d.params.push_back(pd);
   }
 
@@ -174,7 +175,9 @@ std::string describe_text(const BlockDescription& d) {
   }
   for (const auto& p : d.params) {
     s << "  " << pad(p.name, name_w + 2) << pad(p.kind, kind_w + 2)
-      << pad(p.default_value.is_null() ? (p.reference.empty() ? "required" : "from reference") : "default " + p.default_value.dump(), 18)
+      << pad(p.required ? (p.reference.empty() ? "required" : "from reference")
+                        : p.default_value.is_null() ? "optional" : "default " + p.default_value.dump(),
+             18)
       << p.doc << "\n";
     std::vector<std::string> extra;
     if (!p.unit.empty()) extra.push_back("unit " + p.unit);
@@ -240,8 +243,9 @@ std::string describe_markdown(const BlockDescription& d) {
         for (const auto& c : p.choices) range += (range.empty() ? "" : ", ") + ("`" + c + "`");
       }
       s << "| `" << p.name << "` | " << p.kind << " | " << cell(p.unit) << " | "
-        << (p.default_value.is_null() ? (p.reference.empty() ? "required" : "reference `" + p.reference + "`")
-                                      : "`" + cell(p.default_value.dump()) + "`")
+        << (p.required ? (p.reference.empty() ? "required" : "reference `" + p.reference + "`")
+            : p.default_value.is_null() ? "optional"
+                                        : "`" + cell(p.default_value.dump()) + "`")
         << " | " << cell(range) << " | " << cell(p.doc) << " |\n";
     }
     s << "\n";
@@ -270,7 +274,7 @@ nlohmann::json describe_json(const BlockDescription& d) {
     json j = {{"name", p.name}, {"kind", p.kind}, {"doc", p.doc}};
     if (!p.unit.empty()) j["unit"] = p.unit;
     if (!p.default_value.is_null()) j["default"] = p.default_value;
-    else if (p.reference.empty()) j["required"] = true;
+    else if (p.required && p.reference.empty()) j["required"] = true;
     if (!p.range.empty()) j["range"] = p.range;
     if (!p.choices.empty()) j["choices"] = p.choices;
     if (!p.reference.empty()) j["reference"] = p.reference;

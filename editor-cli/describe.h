@@ -23,7 +23,8 @@ struct PortDescription {
 
 struct ParamDescription {
   std::string name, kind, unit, doc, range, reference;
-  nlohmann::json default_value;  // null: required
+  nlohmann::json default_value;  // null with `required` false: optional, no default
+  bool required = false;         // no default at all (unless found by reference)
   std::vector<std::string> choices;
 };
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "edit_support.h"
 #include "runtime/core/errors.h"
 #include "runtime/core/registry.h"
@@ -82,4 +84,22 @@ TEST(Describe, UnknownTypeSuggestsTheClosest) {
   EXPECT_NE(r.out.find("math.gain:"), std::string::npos);
   const auto j = nlohmann::json::parse(test::run_cli({"describe", "math.gain", "--json"}).out);
   EXPECT_EQ(j["type"], "math.gain");
+}
+
+// A parameter whose default is null may be left out (math.mux: widths, else n inherited
+// inputs); only one without any default is required.
+TEST(Describe, ANullDefaultIsOptionalNotRequired) {
+  const auto d = describe_block("math.mux");
+  const auto widths = std::find_if(d.params.begin(), d.params.end(), [](const auto& p) { return p.name == "widths"; });
+  ASSERT_NE(widths, d.params.end());
+  EXPECT_FALSE(widths->required);
+  const std::string text = describe_text(d);
+  EXPECT_NE(text.find("optional"), std::string::npos) << text;
+  EXPECT_FALSE(describe_json(d)["params"][1].contains("required")) << describe_json(d).dump();
+  // continuous.transfer_function's num has no default: required.
+  const auto tf = describe_block("continuous.transfer_function");
+  ASSERT_FALSE(tf.params.empty());
+  EXPECT_EQ(tf.params[0].name, "num");
+  EXPECT_TRUE(tf.params[0].required);
+  EXPECT_NE(describe_text(tf).find("required"), std::string::npos);
 }
