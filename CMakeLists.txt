@@ -27,6 +27,17 @@ if(AEROBLOCKS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer harnesses (fuzz/, docs/fuzzing.md): with clang only; scripts/fuzz configures
+# build-fuzz/ with it. Every object gets libFuzzer's coverage hooks and the sanitizers; only the
+# NAME_fuzzer targets link libFuzzer's main.
+option(AEROBLOCKS_FUZZ "Build the fuzz/ harnesses as libFuzzer binaries (clang)" OFF)
+if(AEROBLOCKS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AEROBLOCKS_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Every dependency comes from a Debian package (scripts/setup installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -55,6 +66,7 @@ add_subdirectory(plot)
 add_subdirectory(editor-cli)
 add_subdirectory(python)
 add_subdirectory(tests)
+add_subdirectory(fuzz)
 if(benchmark_FOUND)
   add_subdirectory(bench)
 endif()
