@@ -107,18 +107,32 @@ InProcessServer& in_process_server() {
 
 // Sends the stream as a client, says it is done (shutdown of its sending side), and reads what
 // the server answers until the server closes: a server that neither answers nor closes hangs
-// here, which libFuzzer reports as a timeout.
+// here, which libFuzzer reports as a timeout. libFuzzer's timeout alarm (SIGALRM) interrupts
+// blocking calls, so each is retried on EINTR.
 void send_to_server(const std::uint8_t* data, std::size_t size) {
   const int port = in_process_server().port;
   asio::io_context io;
   asio::ip::tcp::socket socket(io);
+  const asio::ip::tcp::endpoint server(asio::ip::address_v4::loopback(), static_cast<unsigned short>(port));
   std::error_code ec;
-  socket.connect(asio::ip::tcp::endpoint(asio::ip::address_v4::loopback(), static_cast<unsigned short>(port)), ec);
+  do {
+    ec.clear();
+    if (socket.is_open()) socket.close(ec);
+    socket.connect(server, ec);
+  } while (ec == asio::error::interrupted);
   if (ec) aeroblocks::fuzz::reject("cosim_fuzzer", "the server must accept a connection", ec.message().c_str());
-  asio::write(socket, asio::buffer(data, size), ec);  // a server that refused early may have closed
+  // A server that refused early may have closed: the rest of the stream is then not sent.
+  for (std::size_t sent = 0; sent < size;) {
+    const std::size_t n = socket.write_some(asio::buffer(data + sent, size - sent), ec);
+    if (ec && ec != asio::error::interrupted) break;
+    sent += n;
+  }
   socket.shutdown(asio::ip::tcp::socket::shutdown_send, ec);
   std::uint8_t sink[4096];
-  for (ec.clear(); !ec;) socket.read_some(asio::buffer(sink), ec);
+  for (;;) {
+    socket.read_some(asio::buffer(sink), ec);
+    if (ec && ec != asio::error::interrupted) break;
+  }
 }
 
 }  // namespace
