@@ -1,5 +1,7 @@
 #include "analysis/design.h"
 
+#include "analysis/point_map.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -963,6 +965,26 @@ ParetoResult pareto_front(const ParetoDesign& design, const MoOptions& options) 
       f.push_back(std::isfinite(v) ? (objectives[i].maximize() ? -v : v) + kPenalty * e.violation : kFailedJ);
     }
     return f;
+  };
+  // A generation's points on map_points: the threads, and under mpirun the processes.
+  problem.batch = [&](const std::vector<double>& xs, int count) {
+    const std::size_t dim = problem.lower.size();
+    PointMapOptions map_options;
+    map_options.threads = options.threads;
+    const auto results = map_points(
+        static_cast<std::size_t>(count),
+        [&](std::size_t i) {
+          const std::vector<double> x(xs.begin() + static_cast<std::ptrdiff_t>(i * dim), xs.begin() + static_cast<std::ptrdiff_t>((i + 1) * dim));
+          return PointResult{problem.objectives(x), true, ""};
+        },
+        map_options);
+    std::vector<double> fs;
+    fs.reserve(static_cast<std::size_t>(count) * objectives.size());
+    for (const auto& r : results) {
+      if (!r.ok) throw RunError("an objective evaluation failed: " + r.error);
+      fs.insert(fs.end(), r.values.begin(), r.values.end());
+    }
+    return fs;
   };
   const MoOutcome outcome = run_nsga2(problem, options);
   std::vector<ParetoPoint> population;

@@ -43,6 +43,11 @@ struct MoProblem {
   std::vector<double> lower, upper;
   int num_objectives = 2;
   std::function<std::vector<double>(const std::vector<double>& x)> objectives;
+  // Optional: the objectives of `count` points at once (xs and the result row-major). When set,
+  // a generation's batch goes here instead of the module's threads: design.cc hands it to
+  // map_points, so that under mpirun the processes share each generation (every process runs
+  // the same seeded NSGA-II and so asks for the same batches in the same order).
+  std::function<std::vector<double>(const std::vector<double>& xs, int count)> batch;
 };
 
 struct MoOptions {

@@ -387,6 +387,8 @@ void run_pareto_design(const DesignCli& o) {
   };
   const ParetoResult result = pareto_front(design, mo);
   bar.done();
+  // Under mpirun every process has the whole front; the first one writes and prints.
+  if (!analysis::process_group().primary()) return;
 
   const fs::path dir = o.out.empty() ? fs::path("out") / (fs::path(o.common.diagram).stem().string() + "_design") : fs::path(o.out);
   fs::create_directories(dir);
@@ -516,6 +518,10 @@ void run_design(const DesignCli& o) {
               << target.values.size() << " values of " << target.parameter << " (" << design.parameter_key() << "); "
               << design.model().describe() << "\n";
 
+  if (analysis::process_group().size > 1)
+    throw InputError(ErrorLocation{o.target, "", "mpirun"},
+                     "the single-objective GA (a target file) is not shared among processes: run it without mpirun, or "
+                     "design with an objectives file (NSGA-II), whose generations mpirun shares out");
   GaOptions ga;
   ga.seed = o.seed;
   ga.generations = o.generations > 0 ? o.generations : 100;

@@ -32,11 +32,11 @@ int main(int argc, char** argv) {
     // Under `mpirun -np N` (N > 1) only the commands whose points map_points shares out may
     // run: any other would run N times over the same files. MPI starts here, before any thread.
     if (analysis::launched_processes() > 1) {
-      static const std::set<std::string> kDistributed = {"sweep", "flutter"};
+      static const std::set<std::string> kDistributed = {"sweep", "flutter", "design"};
       const char* command = argc > 1 ? argv[1] : "";
       if (!kDistributed.count(command))
         throw InputError(ErrorLocation{"", "", "mpirun"},
-                         std::string("`aeroblocks ") + command + "` is one computation, not shared among processes; under mpirun run one of: sweep, flutter --method simulate (or run it without mpirun)");
+                         std::string("`aeroblocks ") + command + "` is one computation, not shared among processes; under mpirun run one of: sweep, flutter --method simulate, design with an objectives file (or run it without mpirun)");
       analysis::process_group();
     }
     app.parse(argc, argv);

@@ -140,6 +140,11 @@ struct FixedThreadsBfe {
     *evaluations += n;
     pagmo::vector_double fs(static_cast<std::size_t>(n) * nobj);
     const auto* udp = p.extract<MoBoxProblem>();
+    if (udp->problem->batch) {
+      pagmo::vector_double fs_batch = udp->problem->batch(xs, n);
+      if (fs_batch.size() != fs.size()) throw std::logic_error("the batch evaluation returned the wrong number of objectives");
+      return fs_batch;
+    }
     const int used = std::max(1, std::min(threads, n));
     std::vector<std::exception_ptr> errors(static_cast<std::size_t>(used));
     auto work = [&](int t) {
