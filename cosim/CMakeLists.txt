@@ -5,7 +5,8 @@ add_library(aeroblocks_cosim STATIC
   protocol.cc
   channel.cc
   server.cc
-  remote_block.cc)
+  remote_block.cc
+  remote_superblock.cc)
 target_include_directories(aeroblocks_cosim SYSTEM PUBLIC ${ASIO_INCLUDE_DIR})
 target_compile_definitions(aeroblocks_cosim PUBLIC ASIO_STANDALONE ASIO_NO_DEPRECATED)
 target_link_libraries(aeroblocks_cosim PUBLIC aeroblocks_runtime Threads::Threads)

@@ -6,6 +6,7 @@
 
 #include "cosim/channel.h"
 #include "cosim/protocol.h"
+#include "cosim/remote_superblock.h"
 #include "runtime/core/errors.h"
 
 namespace aeroblocks::cosim {
@@ -13,6 +14,7 @@ namespace aeroblocks::cosim {
 using json = nlohmann::json;
 
 void install_remote_blocks() {
+  register_remote_superblock_block();
   set_remote_block_factory([](std::unique_ptr<Block> local, const RemoteBlockRequest& request) {
     return std::unique_ptr<Block>(new RemoteBlock(std::move(local), request));
   });
@@ -86,6 +88,8 @@ void RemoteBlock::on_input_widths(std::span<const int> widths) {
   for (std::size_t i = 0; i < local_->outputs_decl().size(); ++i) {
     set_output_width(static_cast<int>(i), local_->outputs_decl()[i].width);
   }
+  // A remote superblock learns its rate from its body, compiled only now.
+  if (!same_sample_time(local_->sample_time(), sample_time())) declare_sample_time(local_->sample_time());
   check_remotable(*local_);  // states sized from the widths may appear only now
 }
 

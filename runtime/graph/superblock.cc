@@ -114,40 +114,10 @@ struct Flattened {
   std::vector<SuperblockSpec> superblocks;  // itself first, then the ones nested in it
 };
 
-Flattened flatten(const BlockSpec& bs, const DiagramSpec& parent) {
+// The mask: the body's parameters, given values by the superblock's params (evaluated over
+// the parent's parameters); a dotted name sets a parameter of an inner block and is returned.
+std::vector<Override> apply_mask(const BlockSpec& bs, const DiagramSpec& parent, ojson& doc) {
   const std::string& pfile = parent.file;
-  if (bs.body.is_null())
-    fail(pfile, bs.id, "diagram", "a superblock needs a \"diagram\": a file name or an inline diagram object");
-  if (bs.sample_time)
-    fail(pfile, bs.id, "sample_time", "a superblock takes no sample_time; give its inner blocks their rates (a mask parameter can carry the period)");
-  if (!bs.remote.is_null())
-    fail(pfile, bs.id, "remote", "a superblock cannot run remotely; give its inner blocks \"remote\" one by one");
-
-  std::optional<OpenFileGuard> top_guard, guard;
-  if (t_open_files.empty() && !pfile.empty()) {
-    // The top-level file is not on the stack yet: a body that names it includes it too.
-    std::error_code ec;
-    if (fs::is_regular_file(pfile, ec)) top_guard.emplace(OpenFile{fs::weakly_canonical(pfile, ec).string(), pfile});
-  }
-  if (bs.body.is_string()) {
-    fs::path path = fs::path(bs.body.get<std::string>());
-    if (path.is_relative()) path = parent.directory / path;
-    std::error_code ec;
-    const std::string key = fs::weakly_canonical(path.lexically_normal(), ec).string();
-    for (std::size_t i = 0; i < t_open_files.size(); ++i) {
-      if (t_open_files[i].key != key) continue;
-      std::string chain;
-      for (std::size_t k = i; k < t_open_files.size(); ++k) chain += t_open_files[k].display + " -> ";
-      fail(pfile, bs.id, "diagram", "the superblock file includes itself: " + chain + path.lexically_normal().string());
-    }
-    guard.emplace(OpenFile{key, path.lexically_normal().string()});
-  }
-  SuperblockBody body = read_superblock_body(bs.body, parent.directory, pfile, bs.id);
-  ojson& doc = body.doc;
-  const std::string& body_file = body.file;
-
-  // The mask: the body's parameters, given values by the superblock's params (evaluated over
-  // the parent's parameters); a dotted name sets a parameter of an inner block.
   std::vector<std::string> declared;
   if (doc.contains("parameters") && doc["parameters"].is_object())
     for (auto it = doc["parameters"].begin(); it != doc["parameters"].end(); ++it) declared.push_back(it.key());
@@ -177,6 +147,40 @@ Flattened flatten(const BlockSpec& bs, const DiagramSpec& parent) {
     }
     doc["parameters"][key] = v;
   }
+  return forwarded;
+}
+
+Flattened flatten(const BlockSpec& bs, const DiagramSpec& parent) {
+  const std::string& pfile = parent.file;
+  if (bs.body.is_null())
+    fail(pfile, bs.id, "diagram", "a superblock needs a \"diagram\": a file name or an inline diagram object");
+  if (bs.sample_time)
+    fail(pfile, bs.id, "sample_time", "a superblock takes no sample_time; give its inner blocks their rates (a mask parameter can carry the period)");
+
+  std::optional<OpenFileGuard> top_guard, guard;
+  if (t_open_files.empty() && !pfile.empty()) {
+    // The top-level file is not on the stack yet: a body that names it includes it too.
+    std::error_code ec;
+    if (fs::is_regular_file(pfile, ec)) top_guard.emplace(OpenFile{fs::weakly_canonical(pfile, ec).string(), pfile});
+  }
+  if (bs.body.is_string()) {
+    fs::path path = fs::path(bs.body.get<std::string>());
+    if (path.is_relative()) path = parent.directory / path;
+    std::error_code ec;
+    const std::string key = fs::weakly_canonical(path.lexically_normal(), ec).string();
+    for (std::size_t i = 0; i < t_open_files.size(); ++i) {
+      if (t_open_files[i].key != key) continue;
+      std::string chain;
+      for (std::size_t k = i; k < t_open_files.size(); ++k) chain += t_open_files[k].display + " -> ";
+      fail(pfile, bs.id, "diagram", "the superblock file includes itself: " + chain + path.lexically_normal().string());
+    }
+    guard.emplace(OpenFile{key, path.lexically_normal().string()});
+  }
+  SuperblockBody body = read_superblock_body(bs.body, parent.directory, pfile, bs.id);
+  ojson& doc = body.doc;
+  const std::string& body_file = body.file;
+
+  const std::vector<Override> forwarded = apply_mask(bs, parent, doc);
 
   DiagramSpec inner;
   try {
@@ -249,6 +253,56 @@ Flattened flatten(const BlockSpec& bs, const DiagramSpec& parent) {
   return out;
 }
 
+// Reads the superblock files nested in a body into it, so that the body travels whole.
+void inline_bodies(ojson& doc, const fs::path& directory, const std::string& file, const std::string& path, int depth) {
+  if (depth > 32) fail(file, path, "diagram", "superblocks nested more than 32 deep: does a file include itself?");
+  if (!doc.contains("blocks") || !doc["blocks"].is_array()) return;
+  for (auto& b : doc["blocks"]) {
+    if (!b.is_object() || b.value("type", std::string()) != kSuperblockType || !b.contains("diagram")) continue;
+    const std::string id = path + "." + b.value("id", std::string("?"));
+    SuperblockBody inner = read_superblock_body(b["diagram"], directory, file, id);
+    inline_bodies(inner.doc, inner.directory, inner.file, id, depth + 1);
+    b["diagram"] = std::move(inner.doc);
+  }
+}
+
+// A superblock with "remote": one block of kRemoteSuperblockType with the superblock's ports,
+// its body inlined with the mask's values (the co-simulation library runs it, here for its
+// declarations and in the server).
+BlockSpec remote_superblock(const BlockSpec& bs, const DiagramSpec& parent, SuperblockSpec& self) {
+  const std::string& pfile = parent.file;
+  if (bs.body.is_null())
+    fail(pfile, bs.id, "diagram", "a superblock needs a \"diagram\": a file name or an inline diagram object");
+  if (bs.sample_time)
+    fail(pfile, bs.id, "sample_time", "a superblock takes no sample_time; give its inner blocks their rates (a mask parameter can carry the period)");
+  SuperblockBody body = read_superblock_body(bs.body, parent.directory, pfile, bs.id);
+  ojson& doc = body.doc;
+  inline_bodies(doc, body.directory, body.file, bs.id, 0);
+  for (const auto& o : apply_mask(bs, parent, doc)) {
+    const auto dot = o.name.find('.');
+    const std::string inner = o.name.substr(0, dot), rest = o.name.substr(dot + 1);
+    ojson* target = nullptr;
+    if (doc.contains("blocks") && doc["blocks"].is_array())
+      for (auto& b : doc["blocks"])
+        if (b.is_object() && b.value("id", std::string()) == inner) target = &b;
+    if (!target) fail(pfile, bs.id, "params/" + o.name, "no inner block '" + inner + "'");
+    (*target)["params"][rest] = ojson::accept(o.value) ? ojson::parse(o.value) : ojson(o.value);
+  }
+  BlockSpec out;
+  out.id = bs.id;
+  out.type = kRemoteSuperblockType;
+  out.params = {{"body", doc.dump()}, {"file", body.file}};
+  out.remote = bs.remote;
+  out.coupling = bs.coupling;
+  // Relative data paths of the body resolve beside its file, as when it is flattened.
+  out.scope = std::make_shared<BlockScope>(BlockScope{ExpressionEvaluator{}, body.directory, body.file});
+  self.path = bs.id;
+  self.file = body.file;
+  for (const auto& name : body.inputs) self.inputs.emplace_back(name, std::vector<PortRef>{PortRef{bs.id, name}});
+  for (const auto& name : body.outputs) self.outputs.emplace_back(name, PortRef{bs.id, name});
+  return out;
+}
+
 }  // namespace
 
 SuperblockBody read_superblock_body(const ojson& diagram, const fs::path& directory, const std::string& file,
@@ -299,9 +353,17 @@ void expand_superblocks(DiagramSpec& spec) {
   std::vector<LinkSpec> inner_links;
   std::vector<RecordSpec> inner_records;
   std::vector<SuperblockSpec> superblocks;
+  std::vector<std::string> remote_ids;
   for (auto& b : spec.blocks) {
     if (b.type != kSuperblockType) {
       blocks.push_back(std::move(b));
+      continue;
+    }
+    if (!b.remote.is_null()) {
+      SuperblockSpec self;
+      blocks.push_back(remote_superblock(b, spec, self));
+      remote_ids.push_back(b.id);
+      superblocks.push_back(std::move(self));
       continue;
     }
     Flattened f = flatten(b, spec);
@@ -326,6 +388,10 @@ void expand_superblocks(DiagramSpec& spec) {
   for (auto r : spec.records) {
     // The column keeps the name the user wrote, not the inner port's.
     if (r.names.empty()) r.names = {r.signal.text()};
+    for (const auto& id : remote_ids)
+      if (split_path(r.signal.text()).block.rfind(id + ".", 0) == 0)
+        fail(spec.file, id, "record/" + std::to_string(index),
+             "the superblock runs remotely: only its output ports can be recorded, not \"" + r.signal.text() + "\"");
     r.signal = resolve_output(superblocks, r.signal, spec.file, "record/" + std::to_string(index++));
     records.push_back(std::move(r));
   }

@@ -33,6 +33,11 @@
 namespace aeroblocks {
 
 inline constexpr const char* kSuperblockType = "superblock";
+// A superblock with "remote" is not flattened: it becomes one block of this type (registered
+// by the co-simulation library, cosim/remote_superblock.h) whose "body" parameter is its body
+// inlined whole (nested superblock files read in) with the mask's values, and whose ports are
+// the superblock's.
+inline constexpr const char* kRemoteSuperblockType = "cosim.superblock";
 
 // Replaces every superblock of `spec` by its flattened body, recursively, rewiring links and
 // records, and lists it in spec.superblocks. Throws InputError naming the file, the block's

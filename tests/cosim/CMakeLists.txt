@@ -6,6 +6,7 @@ target_link_libraries(cosim_serve_main PRIVATE aeroblocks_blocks aeroblocks_cosi
 aeroblocks_add_test(cosim_tests
   cosim_test_support.cc test_blocks.cc
   protocol_test.cc remote_block_test.cc fault_test.cc diagram_test.cc hostile_client_test.cc
+  remote_superblock_test.cc
   LIBS aeroblocks_cosim aeroblocks_allocation_counter)
 add_dependencies(cosim_tests cosim_serve_main)
 add_dependencies(cosim_tests aeroblocks)

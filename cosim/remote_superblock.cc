@@ -1,0 +1,307 @@
+#include "cosim/remote_superblock.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <functional>
+
+#include "runtime/core/errors.h"
+#include "runtime/core/number_text.h"
+#include "runtime/core/params.h"
+#include "runtime/graph/diagram_spec.h"
+#include "runtime/graph/superblock.h"
+
+namespace aeroblocks::cosim {
+
+using json = nlohmann::json;
+using ojson = nlohmann::ordered_json;
+
+namespace {
+
+constexpr const char* kPortSourcePrefix = "superblock_input_";
+
+// "a.b.y" -> {"a.b", "y"}
+PortRef split(const std::string& text) {
+  const auto dot = text.rfind('.');
+  if (dot == std::string::npos) return {text, ""};
+  return {text.substr(0, dot), text.substr(dot + 1)};
+}
+
+}  // namespace
+
+void register_remote_superblock_block() {
+  if (BlockRegistry::global().find(kRemoteSuperblockType)) return;
+  BlockRegistry::global().add(RemoteSuperblockBody::schema(), [](const BlockConfig& config) {
+    return std::unique_ptr<Block>(new RemoteSuperblockBody(config));
+  });
+}
+
+BlockSchema RemoteSuperblockBody::schema() {
+  BlockSchema s;
+  s.type = kRemoteSuperblockType;
+  s.summary = "the body of a superblock with \"remote\", run as one block (written by the loader, not by hand)";
+  s.description =
+      "A superblock with a \"remote\" member becomes this block: its body, inlined whole, travels in the "
+      "co-simulation handshake and runs in the server; at each call every inner block's outputs are "
+      "evaluated in the body's order, then its discrete updates applied (docs/cosim.md).";
+  s.params = {string_param("body", "the superblock's body: an inline diagram (JSON text) with its mask values"),
+              string_param("file", "the file the body was read from (for messages)") | with_default("")};
+  s.sample_time = "the body's one discrete rate, else inherited";
+  return s;
+}
+
+RemoteSuperblockBody::RemoteSuperblockBody(const BlockConfig& config)
+    : Block(kRemoteSuperblockType), id_(config.id), env_(config.params.environment()) {
+  file_ = config.params.string("file");
+  if (file_.empty()) file_ = env_.file;
+  try {
+    body_ = ojson::parse(config.params.string("body"));
+  } catch (const ojson::exception& e) {
+    throw InputError(ErrorLocation{env_.file, id_, "body"}, std::string("the body is not valid JSON: ") + e.what());
+  }
+  if (!body_.is_object()) throw InputError(ErrorLocation{env_.file, id_, "body"}, "expected a diagram object");
+
+  // What a server may be made to open: no superblock file and no data path, only bare data
+  // names found in its data directories (the rule of single remote blocks). The client sends
+  // its bodies inlined, so a file reference here is a hostile or broken client.
+  std::function<void(ojson&, const std::string&)> check = [&](ojson& doc, const std::string& prefix) {
+    if (!doc.contains("blocks") || !doc["blocks"].is_array()) return;
+    for (auto& b : doc["blocks"]) {
+      if (!b.is_object()) continue;
+      const std::string inner = prefix + b.value("id", std::string("?"));
+      if (b.contains("remote") && !b["remote"].is_null())
+        refuse(inner, "a block inside a remote superblock cannot be remote itself: remove its \"remote\"");
+      if (b.contains("diagram")) {
+        if (!b["diagram"].is_object())
+          refuse(inner, "a remote superblock's body arrives inline; a nested superblock file (" + b["diagram"].dump() +
+                            ") is not opened");
+        check(b["diagram"], inner + ".");
+      }
+      if (env_.data_dirs_only && b.contains("params") && b["params"].is_object() && b["params"].contains(kReferenceParam)) {
+        const ojson& ref = b["params"][kReferenceParam];
+        const std::string name = ref.is_string() ? ref.get<std::string>() : ref.dump();
+        std::filesystem::path found;
+        const std::filesystem::path p(name);
+        if (ref.is_string() && !name.empty() && p == p.filename() && name.front() != '.') {
+          for (const auto& dir : env_.data_dirs) {
+            std::error_code ec;
+            if (found.empty() && std::filesystem::is_regular_file(dir / p, ec)) found = dir / p;
+            if (found.empty() && p.extension().empty() && std::filesystem::is_regular_file(dir / (name + ".json"), ec))
+              found = dir / (name + ".json");
+          }
+        }
+        if (found.empty())
+          refuse(inner, "reference data '" + name + "' is not available on this server: name a data file of its data "
+                        "directory (such as \"bact\"), not a path");
+        b["params"][kReferenceParam] = found.string();  // the server's own file, by its full path
+      }
+    }
+  };
+  check(body_, "");
+
+  for (const char* key : {"inputs", "outputs"}) {
+    if (!body_.contains(key)) continue;
+    if (!body_[key].is_object()) throw InputError(ErrorLocation{file_, id_, key}, "expected an object of ports");
+    for (auto it = body_[key].begin(); it != body_[key].end(); ++it) {
+      if (std::string(key) == "inputs") {
+        input_names_.push_back(it.key());
+        std::vector<std::string> targets;
+        if (it->is_string()) targets.push_back(it->get<std::string>());
+        else if (it->is_array())
+          for (const auto& t : *it) targets.push_back(t.is_string() ? t.get<std::string>() : t.dump());
+        input_targets_.push_back(targets);
+        declare_input(it.key());
+      } else {
+        output_names_.push_back(it.key());
+        output_sources_.push_back(it->is_string() ? it->get<std::string>() : it->dump());
+        // Every output may depend on every input: the body's paths are known only after it is compiled.
+        declare_output(it.key(), kInheritWidth, Feedthrough::kAll);
+      }
+    }
+  }
+  declare_sample_time(SampleTime::inherited());
+}
+
+RemoteSuperblockBody::~RemoteSuperblockBody() = default;
+
+void RemoteSuperblockBody::refuse(const std::string& inner, const std::string& message) const {
+  throw InputError(ErrorLocation{file_, id_, "remote"},
+                   "superblock '" + id_ + "' cannot run remotely: " + (inner.empty() ? "" : "its block '" + id_ + "." + inner + "': ") + message);
+}
+
+void RemoteSuperblockBody::on_input_widths(std::span<const int> widths) {
+  // The body as a diagram of its own: one constant source per input port (its signal is
+  // overwritten with the port's values and it is never evaluated), linked to the inner inputs.
+  ojson doc = body_;
+  doc.erase("record");
+  doc.erase("output");
+  doc.erase("time");
+  doc.erase("inputs");
+  doc.erase("outputs");
+  if (!doc.contains("format")) doc["format"] = kDiagramFormat;
+  if (!doc.contains("links")) doc["links"] = ojson::array();
+  for (std::size_t i = 0; i < input_names_.size(); ++i) {
+    const std::string src = kPortSourcePrefix + input_names_[i];
+    doc["blocks"].push_back({{"id", src}, {"type", "source.constant"}, {"params", {{"value", std::vector<double>(widths[i], 0.0)}}}});
+    for (const auto& t : input_targets_[i]) doc["links"].push_back({{"from", src + ".y"}, {"to", t}});
+  }
+  try {
+    DiagramSpec spec = parse_diagram(doc, file_);
+    std::vector<PortRef> outs;
+    for (const auto& text : output_sources_) {
+      PortRef r = split(text);
+      if (const SuperblockSpec* sb = find_superblock(spec, r.block))
+        for (const auto& [name, inner] : sb->outputs)
+          if (name == r.port) r = inner;
+      outs.push_back(r);
+    }
+    diagram_ = compile_diagram(std::move(spec));
+    output_signal_.clear();
+    for (std::size_t o = 0; o < outs.size(); ++o) {
+      const int b = diagram_->find_block(outs[o].block);
+      const int port = b < 0 ? -1 : diagram_->blocks[b].block->output_index(outs[o].port);
+      if (port < 0) refuse("", "its output '" + output_names_[o] + "' names no inner output (" + output_sources_[o] + ")");
+      output_signal_.push_back(diagram_->blocks[b].output_signal[port]);
+      set_output_width(static_cast<int>(o), diagram_->blocks[b].output_width[port]);
+    }
+  } catch (const InputError& e) {
+    ErrorLocation where = e.where();
+    where.block = where.block.empty() ? id_ : id_ + "." + where.block;
+    if (where.file.empty()) where.file = file_;
+    throw InputError(where, e.bare_message());
+  }
+
+  // What runs here: no continuous states (the client's solver integrates those), one rate.
+  const CompiledDiagram& d = *diagram_;
+  port_source_.assign(input_names_.size(), -1);
+  skip_.assign(d.blocks.size(), 0);
+  for (std::size_t i = 0; i < input_names_.size(); ++i) {
+    port_source_[i] = d.find_block(kPortSourcePrefix + input_names_[i]);
+    skip_[port_source_[i]] = 1;
+  }
+  int discrete_block = -1;
+  for (std::size_t b = 0; b < d.blocks.size(); ++b) {
+    const auto& cb = d.blocks[b];
+    if (skip_[b]) continue;
+    if (cb.nx > 0)
+      refuse(cb.id, "it has continuous states, which only the client's solver integrates; make it discrete, or remove "
+                    "\"remote\" from the superblock (or give \"remote\" to its discrete blocks one by one)");
+    if (cb.nzc > 0) refuse(cb.id, "it has zero-crossing surfaces, which only the client's solver locates; remove \"remote\" from the superblock");
+    if (cb.kind == RateKind::kContinuous)
+      refuse(cb.id, "it runs at the continuous rate; give it the body's sample_time, or remove \"remote\" from the superblock");
+    if (cb.kind == RateKind::kDiscrete) {
+      if (d.rates.size() > 1) {
+        const auto& r = d.rates[std::countr_zero(cb.rate_mask)];
+        const auto& r0 = d.rates[0];
+        refuse(cb.id, "the body has " + std::to_string(d.rates.size()) + " discrete rates (this block's period " +
+                          significant(r.period_seconds, 10) + " s, others' " + significant(r0.period_seconds, 10) +
+                          " s); a remote superblock runs at one rate: give its blocks one sample_time, or remove \"remote\"");
+      }
+      discrete_block = static_cast<int>(b);
+    }
+  }
+  if (discrete_block >= 0) declare_sample_time(SampleTime::discrete(d.rates[0].period_seconds, d.rates[0].offset_seconds));
+
+  schedule_.clear();
+  for (int b : d.schedule)
+    if (!skip_[b]) schedule_.push_back(b);
+  signals_.assign(d.signal_size, 0.0);
+  xd_.assign(d.nxd, 0.0);
+  xd_next_.assign(d.nxd, 0.0);
+  modes_.assign(d.nmode, 0);
+  input_ptr_.clear();
+  input_begin_.clear();
+  output_ptr_.clear();
+  output_begin_.clear();
+  for (const auto& cb : d.blocks) {
+    input_begin_.push_back(static_cast<int>(input_ptr_.size()));
+    for (int s : cb.input_signal) input_ptr_.push_back(signals_.data() + s);
+    output_begin_.push_back(static_cast<int>(output_ptr_.size()));
+    for (int s : cb.output_signal) output_ptr_.push_back(signals_.data() + s);
+  }
+  int nu = 0;
+  for (int w : widths) nu += w;
+  last_u_.assign(nu, 0.0);
+}
+
+void RemoteSuperblockBody::initialize() {
+  if (!diagram_) throw RunError("superblock '" + id_ + "': initialize() before its input widths were known");
+  for (auto& cb : diagram_->blocks) cb.block->initialize();
+  std::vector<double> x0;
+  for (auto& cb : diagram_->blocks) {
+    cb.block->initial_state(std::span<double>(x0.data(), 0), std::span<double>(xd_.data() + cb.xd_offset, cb.nxd),
+                            std::span<int>(modes_.data() + cb.mode_offset, cb.nmode));
+  }
+  xd_next_ = xd_;
+  // Every call evaluates the whole schedule, constant blocks included: nothing to prime here.
+  std::fill(signals_.begin(), signals_.end(), 0.0);
+}
+
+void RemoteSuperblockBody::evaluate(double t, const double* const* u, bool integrating) const {
+  const CompiledDiagram& d = *diagram_;
+  for (std::size_t i = 0, at = 0; i < port_source_.size(); ++i) {
+    const auto& src = d.blocks[port_source_[i]];
+    const int w = src.output_width[0];
+    std::copy_n(u[i], w, signals_.data() + src.output_signal[0]);
+    std::copy_n(u[i], w, last_u_.data() + at);
+    at += w;
+  }
+  for (int b : schedule_) {
+    const auto& cb = d.blocks[b];
+    BlockContext c;
+    c.t = t;
+    c.u = input_ptr_.data() + input_begin_[b];
+    c.u_width = cb.input_width.data();
+    c.xd = xd_.data() + cb.xd_offset;
+    c.nxd = cb.nxd;
+    c.mode = modes_.data() + cb.mode_offset;
+    c.nmode = cb.nmode;
+    c.integrating = integrating;
+    cb.block->outputs(c, BlockOutputs{output_ptr_.data() + output_begin_[b], cb.output_width.data()});
+  }
+}
+
+void RemoteSuperblockBody::outputs(const BlockContext& ctx, const BlockOutputs& y) const {
+  evaluate(ctx.t, ctx.u, ctx.integrating);
+  for (std::size_t o = 0; o < output_signal_.size(); ++o)
+    std::copy_n(signals_.data() + output_signal_[o], y.y_width[o], y.y[o]);
+}
+
+void RemoteSuperblockBody::discrete_update(const BlockContext& ctx, std::span<double>) {
+  // The inner signals are those of the last evaluation unless the inputs changed since.
+  bool same = true;
+  for (std::size_t i = 0, at = 0; i < port_source_.size() && same; ++i) {
+    const int w = diagram_->blocks[port_source_[i]].output_width[0];
+    same = std::memcmp(ctx.u[i], last_u_.data() + at, sizeof(double) * w) == 0;
+    at += w;
+  }
+  if (!same) evaluate(ctx.t, ctx.u, false);
+  for (int b : schedule_) {
+    const auto& cb = diagram_->blocks[b];
+    if (cb.kind != RateKind::kDiscrete) continue;
+    BlockContext c;
+    c.t = ctx.t;
+    c.u = input_ptr_.data() + input_begin_[b];
+    c.u_width = cb.input_width.data();
+    c.xd = xd_.data() + cb.xd_offset;
+    c.nxd = cb.nxd;
+    c.mode = modes_.data() + cb.mode_offset;
+    c.nmode = cb.nmode;
+    cb.block->discrete_update(c, std::span<double>(xd_next_.data() + cb.xd_offset, cb.nxd));
+  }
+}
+
+void RemoteSuperblockBody::commit_discrete_update() {
+  std::copy(xd_next_.begin(), xd_next_.end(), xd_.begin());
+  for (int b : schedule_) {
+    const auto& cb = diagram_->blocks[b];
+    if (cb.kind == RateKind::kDiscrete) cb.block->commit_discrete_update();
+  }
+}
+
+void RemoteSuperblockBody::finish() {
+  if (!diagram_) return;
+  for (auto& cb : diagram_->blocks) cb.block->finish();
+}
+
+}  // namespace aeroblocks::cosim
