@@ -190,12 +190,15 @@ void RemoteSuperblockBody::on_input_widths(std::span<const int> widths) {
     if (cb.kind == RateKind::kContinuous)
       refuse(cb.id, "it runs at the continuous rate; give it the body's sample_time, or remove \"remote\" from the superblock");
     if (cb.kind == RateKind::kDiscrete) {
-      if (d.rates.size() > 1) {
-        const auto& r = d.rates[std::countr_zero(cb.rate_mask)];
-        const auto& r0 = d.rates[0];
-        refuse(cb.id, "the body has " + std::to_string(d.rates.size()) + " discrete rates (this block's period " +
-                          significant(r.period_seconds, 10) + " s, others' " + significant(r0.period_seconds, 10) +
-                          " s); a remote superblock runs at one rate: give its blocks one sample_time, or remove \"remote\"");
+      if (d.rates.size() > 1 && cb.rate_mask != 1u) {
+        // Name this block against the first block of the first rate.
+        std::string first;
+        for (const auto& other : d.blocks)
+          if (other.kind == RateKind::kDiscrete && other.rate_mask == 1u && first.empty()) first = other.id;
+        refuse(cb.id, "the body has " + std::to_string(d.rates.size()) + " discrete rates: this block's period " +
+                          significant(d.rates[std::countr_zero(cb.rate_mask)].period_seconds, 10) + " s, that of block '" + id_ +
+                          "." + first + "' " + significant(d.rates[0].period_seconds, 10) +
+                          " s; a remote superblock runs at one rate: give its blocks one sample_time, or remove \"remote\"");
       }
       discrete_block = static_cast<int>(b);
     }

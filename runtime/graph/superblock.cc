@@ -6,6 +6,7 @@
 
 #include "runtime/core/errors.h"
 #include "runtime/core/params.h"
+#include "runtime/core/registry.h"
 
 namespace aeroblocks {
 
@@ -275,6 +276,9 @@ BlockSpec remote_superblock(const BlockSpec& bs, const DiagramSpec& parent, Supe
     fail(pfile, bs.id, "diagram", "a superblock needs a \"diagram\": a file name or an inline diagram object");
   if (bs.sample_time)
     fail(pfile, bs.id, "sample_time", "a superblock takes no sample_time; give its inner blocks their rates (a mask parameter can carry the period)");
+  if (!BlockRegistry::global().find(kRemoteSuperblockType))
+    fail(pfile, bs.id, "remote", "co-simulation is not available in this program (it serves superblocks through the "
+                                 "aeroblocks_cosim library: cosim::install_remote_blocks())");
   SuperblockBody body = read_superblock_body(bs.body, parent.directory, pfile, bs.id);
   ojson& doc = body.doc;
   inline_bodies(doc, body.directory, body.file, bs.id, 0);

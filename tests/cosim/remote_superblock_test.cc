@@ -5,6 +5,9 @@
 // naming a data file by path, end the run with their messages.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -142,14 +145,36 @@ TEST(RemoteSuperblock, ContinuousStatesInsideAreRefusedBeforeConnecting) {
   EXPECT_NE(error.find("remove \"remote\" from the superblock"), std::string::npos) << error;
 }
 
+// Through the command: exit 2 with the message, and the server never hears of it.
+TEST(RemoteSuperblock, TheCommandRefusesContinuousStatesInsideWithExit2AndNoSession) {
+  ServerThread server;
+  const json doc = one_superblock({{{"id", "integ"}, {"type", "continuous.integrator"}}}, json::array(),
+                                  {{"u", "integ.u"}}, {{"y", "integ.y"}}, server.port());
+  const fs::path diagram = write(doc, "sb_continuous.json");
+  const fs::path err = ::aeroblocks::testing::scratch_path("sb_continuous.err");
+  const std::string cmd = ::aeroblocks::testing::aeroblocks_binary() + " run " + diagram.string() + " --no-plot --out " +
+                          ::aeroblocks::testing::scratch_path("sb_continuous.csv").string() + " >/dev/null 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  const std::string text = slurp(err);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2) << text;
+  EXPECT_NE(text.find("sb_continuous.json: block 'sb': field 'remote': superblock 'sb' cannot run remotely: its block "
+                      "'sb.integ': it has continuous states"),
+            std::string::npos)
+      << text;
+  for (const auto& line : server.log()) EXPECT_EQ(line.find("connected"), std::string::npos) << line;
+}
+
 TEST(RemoteSuperblock, TwoRatesInsideAreRefusedBeforeConnecting) {
   const json doc = one_superblock({{{"id", "fast"}, {"type", "discrete.zoh"}, {"sample_time", {{"period", 0.01}}}},
                                    {{"id", "slow"}, {"type", "discrete.zoh"}, {"sample_time", {{"period", 0.02}}}}},
                                   {{{"from", "fast.y"}, {"to", "slow.u"}}}, {{"u", "fast.u"}}, {{"y", "slow.y"}},
                                   unused_port());
   const std::string error = compile_error(doc);
-  EXPECT_NE(error.find("superblock 'sb' cannot run remotely: its block 'sb."), std::string::npos) << error;
-  EXPECT_NE(error.find("the body has 2 discrete rates"), std::string::npos) << error;
+  EXPECT_NE(error.find("superblock 'sb' cannot run remotely: its block 'sb.slow': the body has 2 discrete rates: "
+                       "this block's period 0.02 s, that of block 'sb.fast' 0.01 s"),
+            std::string::npos)
+      << error;
   EXPECT_NE(error.find("give its blocks one sample_time"), std::string::npos) << error;
 }
 
