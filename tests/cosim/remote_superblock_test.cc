@@ -7,6 +7,7 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,8 @@
 #include "runtime/graph/diagram_spec.h"
 #include "runtime/sim/simulator.h"
 #include "tests/cosim/cosim_test_support.h"
+#include "runtime/graph/superblock.h"
+#include "tests/support/allocation_counter.h"
 #include "tests/support/paths.h"
 #include "tests/support/scratch.h"
 
@@ -228,6 +231,30 @@ TEST(RemoteSuperblock, TheServerOpensNoDataPathNamedInsideABody) {
   EXPECT_NE(error.find("its block 'loop.pi': reference data '" + path + "' is not available on this server"),
             std::string::npos)
       << error;
+}
+
+// The server steps a superblock's body without allocating, like a single block (and the
+// client's proxy allocates nothing either).
+TEST(RemoteSuperblock, StepsAreAllocationFree) {
+  install_remote_blocks();
+  ServerThread server;
+  std::ifstream in(diagrams_dir() + "/library/digital_pi_loop.json");
+  const std::string body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto remote = testing::make_remote(kRemoteSuperblockType, {{"body", body}}, {2}, server.port());
+  StandaloneBlock proxied(*remote);
+  remote->initialize();
+  auto step = [&](int k) {
+    proxied.input(0)[0] = 0.1 * std::sin(0.3 * k);
+    proxied.input(0)[1] = -0.2 * std::cos(0.2 * k);
+    proxied.evaluate_outputs(k * 0.005, false);
+    proxied.discrete_update(k * 0.005);
+  };
+  for (int k = 0; k < 5; ++k) step(k);  // warm up (Asio caches its handler memory)
+  ::aeroblocks::testing::start_counting_allocations();
+  for (int k = 5; k < 505; ++k) step(k);
+  EXPECT_EQ(::aeroblocks::testing::stop_counting_allocations(), 0);  // neither the client nor the server thread allocated
+  EXPECT_NE(proxied.output(0)[0], 0.0);  // the PI loop answered
+  remote->finish();
 }
 
 }  // namespace
