@@ -54,6 +54,8 @@ RemoteSuperblockBody::RemoteSuperblockBody(const BlockConfig& config)
     : Block(kRemoteSuperblockType), id_(config.id), env_(config.params.environment()) {
   file_ = config.params.string("file");
   if (file_.empty()) file_ = env_.file;
+  // In a server the client's file name is for messages only: no data resolves beside it.
+  if (env_.data_dirs_only) file_ = std::filesystem::path(file_).filename().string();
   try {
     body_ = ojson::parse(config.params.string("body"));
   } catch (const ojson::exception& e) {
@@ -77,12 +79,24 @@ RemoteSuperblockBody::RemoteSuperblockBody(const BlockConfig& config)
                             ") is not opened");
         check(b["diagram"], inner + ".");
       }
-      if (env_.data_dirs_only && b.contains("params") && b["params"].is_object() && b["params"].contains(kReferenceParam)) {
-        const ojson& ref = b["params"][kReferenceParam];
-        const std::string name = ref.is_string() ? ref.get<std::string>() : ref.dump();
-        std::filesystem::path found;
+      if (!env_.data_dirs_only || !b.contains("params") || !b["params"].is_object()) continue;
+      // The reference file, and any free-text parameter naming a file (the CFD block's airfoil):
+      // a bare name of a data file here becomes its full path; a path is refused; other text
+      // (a NACA designation, a choice) stays as it is.
+      const auto* entry = BlockRegistry::global().find(b.value("type", std::string()));
+      for (auto it = b["params"].begin(); it != b["params"].end(); ++it) {
+        const bool reference = it.key() == kReferenceParam;
+        bool text = false;
+        if (entry)
+          for (const auto& decl : entry->schema.params)
+            if (decl.name == it.key() && decl.kind == ParamKind::kString) text = it->is_string();
+        if (!reference && !text) continue;
+        const std::string name = it->is_string() ? it->get<std::string>() : it->dump();
         const std::filesystem::path p(name);
-        if (ref.is_string() && !name.empty() && p == p.filename() && name.front() != '.') {
+        const bool bare = it->is_string() && !name.empty() && p == p.filename() && name.front() != '.' &&
+                          name.find('\\') == std::string::npos;
+        std::filesystem::path found;
+        if (bare) {
           for (const auto& dir : env_.data_dirs) {
             std::error_code ec;
             if (found.empty() && std::filesystem::is_regular_file(dir / p, ec)) found = dir / p;
@@ -90,10 +104,11 @@ RemoteSuperblockBody::RemoteSuperblockBody(const BlockConfig& config)
               found = dir / (name + ".json");
           }
         }
-        if (found.empty())
-          refuse(inner, "reference data '" + name + "' is not available on this server: name a data file of its data "
-                        "directory (such as \"bact\"), not a path");
-        b["params"][kReferenceParam] = found.string();  // the server's own file, by its full path
+        if (!found.empty()) *it = found.string();  // the server's own file, by its full path
+        else if (reference || !bare)
+          refuse(inner, (reference ? "reference data '" : "data file '") + name +
+                            "' is not available on this server: name a data file of its data directory (such as "
+                            "\"bact\"), not a path");
       }
     }
   };

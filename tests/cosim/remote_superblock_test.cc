@@ -233,6 +233,46 @@ TEST(RemoteSuperblock, TheServerOpensNoDataPathNamedInsideABody) {
       << error;
 }
 
+// The same for a free-text parameter that names a file (the CFD block's airfoil): the client
+// reads its own file, the server refuses the path (a hand-driven proxy, as the compiler makes).
+TEST(RemoteSuperblock, TheServerOpensNoAirfoilPathNamedInsideABody) {
+  install_remote_blocks();
+  // A NACA 0012 in Selig format (trailing edge, upper surface, leading edge, lower surface).
+  const fs::path foil = ::aeroblocks::testing::scratch_path("sb_naca0012.dat");
+  {
+    std::ofstream out(foil);
+    out << "NACA 0012\n";
+    const int n = 40;
+    for (int side = 0; side < 2; ++side) {
+      for (int i = 0; i <= n; ++i) {
+        if (side == 1 && i == 0) continue;
+        const double beta = M_PI * (side == 0 ? n - i : i) / n;
+        const double x = 0.5 * (1.0 - std::cos(beta));
+        const double y = 0.6 * (0.2969 * std::sqrt(x) - 0.1260 * x - 0.3516 * x * x + 0.2843 * x * x * x - 0.1036 * x * x * x * x);
+        out << x << " " << (side == 0 ? y : -y) << "\n";
+      }
+    }
+  }
+  const json body = {{"inputs", {{"q", "cfd.q"}, {"qdot", "cfd.qdot"}, {"flap", "cfd.flap"}}},
+                     {"outputs", {{"Q", "cfd.Q"}}},
+                     {"blocks", {{{"id", "cfd"}, {"type", "aero.cfd_euler2d"},
+                                  {"params", {{"reference", "bact"}, {"V", 100.0}, {"dt", 0.005}, {"airfoil", foil.string()}, {"ni", 64},
+                                              {"nj", 16}, {"multigrid_levels", 3}, {"threads", 1}}}}}}};
+  ServerThread server;
+  auto remote = testing::make_remote(kRemoteSuperblockType, {{"body", body.dump()}}, {2, 2, 3}, server.port());
+  std::string error;
+  try {
+    remote->initialize();
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("rejected the block"), std::string::npos) << error;
+  EXPECT_NE(error.find("its block 'remote_under_test.cfd': data file '" + foil.string() + "' is not available on this server"),
+            std::string::npos)
+      << error;
+  remote->finish();
+}
+
 // The server steps a superblock's body without allocating, like a single block (and the
 // client's proxy allocates nothing either).
 TEST(RemoteSuperblock, StepsAreAllocationFree) {
