@@ -218,7 +218,35 @@ void RemoteSuperblockBody::on_input_widths(std::span<const int> widths) {
       discrete_block = static_cast<int>(b);
     }
   }
-  if (discrete_block >= 0) declare_sample_time(SampleTime::discrete(d.rates[0].period_seconds, d.rates[0].offset_seconds));
+  if (discrete_block >= 0) {
+    // A stateless block that reads an input port without a discrete block between takes the
+    // rate of the port's driver outside (continuous, say) when flattened; run here it would be
+    // evaluated only at the body's hits and held between them.
+    std::vector<int> owner(d.signal_size, -1);
+    for (std::size_t b = 0; b < d.blocks.size(); ++b)
+      for (std::size_t o = 0; o < d.blocks[b].output_signal.size(); ++o)
+        for (int k = 0; k < d.blocks[b].output_width[o]; ++k) owner[d.blocks[b].output_signal[o] + k] = static_cast<int>(b);
+    std::vector<char> follows_input(skip_);
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t b = 0; b < d.blocks.size(); ++b) {
+        if (follows_input[b] || d.blocks[b].kind == RateKind::kDiscrete) continue;
+        for (int sig : d.blocks[b].input_signal)
+          if (sig >= 0 && owner[sig] >= 0 && follows_input[owner[sig]]) {
+            follows_input[b] = 1;
+            changed = true;
+            break;
+          }
+      }
+    }
+    for (std::size_t b = 0; b < d.blocks.size(); ++b)
+      if (follows_input[b] && !skip_[b])
+        refuse(d.blocks[b].id, "it reads an input port of the superblock without a discrete block between, so it would "
+                               "take the outside driver's rate, but a remote superblock runs only at its body's rate (" +
+                                   significant(d.rates[0].period_seconds, 10) +
+                                   " s); sample the input first (discrete.zoh), or remove \"remote\"");
+    declare_sample_time(SampleTime::discrete(d.rates[0].period_seconds, d.rates[0].offset_seconds));
+  }
 
   schedule_.clear();
   for (int b : d.schedule)

@@ -181,6 +181,21 @@ TEST(RemoteSuperblock, TwoRatesInsideAreRefusedBeforeConnecting) {
   EXPECT_NE(error.find("give its blocks one sample_time"), std::string::npos) << error;
 }
 
+// Flattened, a gain reading the superblock's input would run at the input's (continuous) rate;
+// served, it would be held between the body's hits: refused.
+TEST(RemoteSuperblock, AStatelessBlockReadingAnInputBesideTheDiscreteRateIsRefused) {
+  const json doc = one_superblock({{{"id", "k"}, {"type", "math.gain"}, {"params", {{"k", 2.0}}}},
+                                   {{"id", "hold"}, {"type", "discrete.zoh"}, {"sample_time", {{"period", 0.01}}}}},
+                                  json::array(), {{"u", json::array({"k.u", "hold.u"})}},
+                                  {{"y", "k.y"}, {"held", "hold.y"}}, unused_port());
+  const std::string error = compile_error(doc);
+  EXPECT_NE(error.find("superblock 'sb' cannot run remotely: its block 'sb.k': it reads an input port of the "
+                       "superblock without a discrete block between"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("sample the input first (discrete.zoh)"), std::string::npos) << error;
+}
+
 TEST(RemoteSuperblock, AMissingServerEndsTheRunNamingTheSuperblockAndTheAddress) {
   install_remote_blocks();
   const int port = unused_port();
