@@ -203,6 +203,13 @@ void RemoteBlock::initialize() {
       fail("handshake mismatch: the server's sample time " + b.value("sample_time", json()).dump() +
            " differs from this client's " + sample_time().describe());
     }
+    if (const auto* body = dynamic_cast<const RemoteSuperblockBody*>(local_.get())) {
+      const std::string server_body_hash = b.value("body_hash", std::string());
+      if (server_body_hash != body->body_hash()) {
+        fail("parameter hash mismatch: the superblock's inner parameters hash to " + body->body_hash() + " here, to " +
+             server_body_hash + " on the server (different aeroblocks versions or reference data on the two sides?)");
+      }
+    }
   } catch (const TransportError& e) {
     fail(e.what(), e.reason() == TransportError::Reason::kTimeout);
   } catch (const ProtocolError& e) {

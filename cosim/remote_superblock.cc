@@ -5,6 +5,7 @@
 #include <cstring>
 #include <functional>
 
+#include "cosim/protocol.h"
 #include "runtime/core/errors.h"
 #include "runtime/core/number_text.h"
 #include "runtime/core/params.h"
@@ -170,6 +171,25 @@ void RemoteSuperblockBody::on_input_widths(std::span<const int> widths) {
           if (name == r.port) r = inner;
       outs.push_back(r);
     }
+    // Inner parameters as each block resolves them (text such as reference names and paths
+    // left out: they name files, which differ between the sides by design).
+    json inner = json::array();
+    ParamEnvironment base = diagram_param_environment(spec.parameters, spec.file);
+    base.diagram_dir = spec.directory;
+    for (const auto& bs : spec.blocks) {
+      const auto* entry = BlockRegistry::global().find(bs.type);
+      if (bs.id.rfind(kPortSourcePrefix, 0) == 0 || !entry) continue;  // the compiler reports an unknown type
+      ParamEnvironment env = base;
+      if (bs.scope) {
+        env.expressions = bs.scope->parameters;
+        env.diagram_dir = bs.scope->directory;
+        env.file = bs.scope->file;
+      }
+      json resolved = Params(entry->schema.params, bs.params, env, bs.id).resolved();
+      for (auto it = resolved.begin(); it != resolved.end();) it = it->is_string() ? resolved.erase(it) : std::next(it);
+      inner.push_back({{"id", bs.id}, {"type", bs.type}, {"params", resolved}});
+    }
+    body_hash_ = parameter_hash(inner);
     diagram_ = compile_diagram(std::move(spec));
     output_signal_.clear();
     for (std::size_t o = 0; o < outs.size(); ++o) {

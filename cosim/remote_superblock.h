@@ -37,6 +37,10 @@ class RemoteSuperblockBody final : public Block {
   void discrete_update(const BlockContext& ctx, std::span<double> xd_next) override;
   void commit_discrete_update() override;
   void finish() override;
+  // The hash (protocol.h's parameter_hash) of every inner block's resolved numeric parameters,
+  // values read from reference data included: the handshake compares the two sides' (the
+  // body's text alone cannot show that their data files differ). Known once widths are.
+  const std::string& body_hash() const { return body_hash_; }
   bool can_snapshot(std::string* why) const override {
     *why = "a remote superblock's state lives in its server";
     return false;
@@ -47,7 +51,7 @@ class RemoteSuperblockBody final : public Block {
   // Writes the inputs into the port sources' signals and evaluates every inner block.
   void evaluate(double t, const double* const* u, bool integrating) const;
 
-  std::string id_, file_;
+  std::string id_, file_, body_hash_;
   nlohmann::ordered_json body_;
   ParamEnvironment env_;
   std::vector<std::string> input_names_, output_names_;

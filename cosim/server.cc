@@ -15,6 +15,7 @@
 #include "runtime/sim/standalone_block.h"
 #include "cosim/channel_impl.h"
 #include "cosim/protocol.h"
+#include "cosim/remote_superblock.h"
 #include "runtime/core/errors.h"
 #include "runtime/core/limits.h"
 #include "runtime/core/params.h"
@@ -266,6 +267,7 @@ class Session {
                   {"discrete_states", block_->num_discrete_states()},
                   {"modes", block_->num_modes()},
                   {"server", "aeroblocks serve"}};
+      if (const auto* body = dynamic_cast<const RemoteSuperblockBody*>(block_.get())) ack["body_hash"] = body->body_hash();
       const auto reply = encode_handshake(MessageType::kHelloAck, kProtocolVersion, ack);
       channel_.write_all(reply.data(), reply.size(), timeout_s_, "the HELLO_ACK handshake");
     } catch (const InputError& e) {

@@ -288,6 +288,38 @@ TEST(RemoteSuperblock, TheServerOpensNoAirfoilPathNamedInsideABody) {
   remote->finish();
 }
 
+// Reference data that differ between the sides (the server's bact.json puts the leading-edge
+// accelerometer elsewhere, which the loop's pseudo-integrator reads) are caught in the handshake.
+TEST(RemoteSuperblock, DifferentReferenceDataOnTheServerAreAHashMismatch) {
+  install_remote_blocks();
+  const fs::path dir = ::aeroblocks::testing::scratch_path("sb_other_data");
+  fs::create_directories(dir);
+  {
+    std::ifstream in(diagrams_dir() + "/data/bact.json");
+    json data = json::parse(in);
+    data["sensors"]["x_leading_edge_accel"]["value"] = data["sensors"]["x_leading_edge_accel"]["value"].get<double>() - 0.01;
+    std::ofstream(dir / "bact.json") << data.dump(1);
+  }
+  ServerOptions options;
+  options.data_dirs = {dir};
+  ServerThread server(options);
+  json doc = composed_bact();
+  doc["time"]["stop"] = 0.01;
+  block_of(doc, "loop")["remote"] = {{"host", "127.0.0.1"}, {"port", server.port()}, {"timeout_s", 5}};
+  const SimulationResult r = simulate_file(write(doc, "sb_other_data.json"));
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("block 'loop' (cosim.superblock on 127.0.0.1:"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("parameter hash mismatch: the superblock's inner parameters hash to"), std::string::npos) << r.error;
+
+  // The same server data as the client's: no mismatch (the hash leaves the reference names out).
+  ServerOptions same;
+  same.data_dirs = {diagrams_dir() + "/data"};
+  ServerThread good(same);
+  block_of(doc, "loop")["remote"]["port"] = good.port();
+  const SimulationResult ok = simulate_file(write(doc, "sb_same_data.json"));
+  EXPECT_TRUE(ok.ok) << ok.error;
+}
+
 // The server steps a superblock's body without allocating, like a single block (and the
 // client's proxy allocates nothing either).
 TEST(RemoteSuperblock, StepsAreAllocationFree) {
