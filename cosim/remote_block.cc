@@ -6,6 +6,7 @@
 
 #include "cosim/channel.h"
 #include "cosim/protocol.h"
+#include "cosim/remote_superblock.h"
 #include "runtime/core/errors.h"
 
 namespace aeroblocks::cosim {
@@ -13,6 +14,7 @@ namespace aeroblocks::cosim {
 using json = nlohmann::json;
 
 void install_remote_blocks() {
+  register_remote_superblock_block();
   set_remote_block_factory([](std::unique_ptr<Block> local, const RemoteBlockRequest& request) {
     return std::unique_ptr<Block>(new RemoteBlock(std::move(local), request));
   });
@@ -86,6 +88,8 @@ void RemoteBlock::on_input_widths(std::span<const int> widths) {
   for (std::size_t i = 0; i < local_->outputs_decl().size(); ++i) {
     set_output_width(static_cast<int>(i), local_->outputs_decl()[i].width);
   }
+  // A remote superblock learns its rate from its body, compiled only now.
+  if (!same_sample_time(local_->sample_time(), sample_time())) declare_sample_time(local_->sample_time());
   check_remotable(*local_);  // states sized from the widths may appear only now
 }
 
@@ -198,6 +202,13 @@ void RemoteBlock::initialize() {
     if (!b.contains("sample_time") || !same_sample_time(sample_time_from_json(b["sample_time"]), sample_time())) {
       fail("handshake mismatch: the server's sample time " + b.value("sample_time", json()).dump() +
            " differs from this client's " + sample_time().describe());
+    }
+    if (const auto* body = dynamic_cast<const RemoteSuperblockBody*>(local_.get())) {
+      const std::string server_body_hash = b.value("body_hash", std::string());
+      if (server_body_hash != body->body_hash()) {
+        fail("parameter hash mismatch: the superblock's inner parameters hash to " + body->body_hash() + " here, to " +
+             server_body_hash + " on the server (different aeroblocks versions or reference data on the two sides?)");
+      }
     }
   } catch (const TransportError& e) {
     fail(e.what(), e.reason() == TransportError::Reason::kTimeout);
