@@ -23,6 +23,20 @@ namespace {
 
 constexpr double kFailedJ = 1e30;  // J of gains whose closed loop cannot be evaluated
 
+// The refusals of the target and objectives files' readers: the file and the field named.
+struct FieldChecks {
+  const std::string& file;
+  [[noreturn]] void fail(const std::string& field, const std::string& message) const {
+    throw InputError(ErrorLocation{file, "", field}, message);
+  }
+  double number(const nlohmann::json& v, const std::string& field) const {
+    if (!v.is_number()) fail(field, "expected a number, got " + v.dump());
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(field, "expected a finite number");
+    return x;
+  }
+};
+
 std::string vector_text(const Eigen::VectorXd& v) {
   std::string s = "[";
   for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? "," : "") + override_number(v[i]);
@@ -47,15 +61,9 @@ double TargetMode::g_at(double value) const {
 }
 
 DesignTarget parse_target(const nlohmann::json& doc, const std::string& file) {
-  auto fail = [&](const std::string& field, const std::string& message) -> void {
-    throw InputError(ErrorLocation{file, "", field}, message);
-  };
-  auto number = [&](const nlohmann::json& v, const std::string& field) {
-    if (!v.is_number()) fail(field, "expected a number, got " + v.dump());
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(field, "expected a finite number");
-    return x;
-  };
+  const FieldChecks checks{file};
+  auto fail = [&](const std::string& field, const std::string& message) -> void { checks.fail(field, message); };
+  auto number = [&](const nlohmann::json& v, const std::string& field) { return checks.number(v, field); };
   if (!doc.is_object()) fail("/", "expected a JSON object");
   if (doc.value("format", "") != "aeroblocks-target/1")
     fail("format", "expected \"aeroblocks-target/1\"");
@@ -417,15 +425,9 @@ bool is_objectives_file(const std::filesystem::path& path) {
 }
 
 ObjectivesFile parse_objectives(const nlohmann::json& doc, const std::string& file) {
-  auto fail = [&](const std::string& field, const std::string& message) -> void {
-    throw InputError(ErrorLocation{file, "", field}, message);
-  };
-  auto number = [&](const nlohmann::json& v, const std::string& field) {
-    if (!v.is_number()) fail(field, "expected a number, got " + v.dump());
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(field, "expected a finite number");
-    return x;
-  };
+  const FieldChecks checks{file};
+  auto fail = [&](const std::string& field, const std::string& message) -> void { checks.fail(field, message); };
+  auto number = [&](const nlohmann::json& v, const std::string& field) { return checks.number(v, field); };
   auto sweep = [&](const nlohmann::json& s, const std::string& field) {
     if (!s.is_object()) fail(field, "expected {\"from\": .., \"to\": .., \"step\": ..}");
     for (const char* k : {"from", "to", "step"})

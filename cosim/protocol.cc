@@ -1,5 +1,8 @@
 #include "cosim/protocol.h"
 
+#include "runtime/core/errors.h"
+#include "runtime/core/json_reader.h"
+
 #include <cstdio>
 
 namespace aeroblocks::cosim {
@@ -87,8 +90,15 @@ Handshake decode_handshake(const std::uint8_t* payload, std::size_t size) {
   hs.version = get_u32(payload + sizeof(kMagic));
   if (hs.version != kProtocolVersion) return hs;  // the caller reports the mismatch
   const char* text = reinterpret_cast<const char*>(payload + sizeof(kMagic) + 4);
+  const std::string_view body(text, size - sizeof(kMagic) - 4);
   try {
-    hs.body = json::parse(text, text + (size - sizeof(kMagic) - 4));
+    // The nesting bound of every JSON the program reads (the parser recurses per level).
+    check_json_depth(body, "the handshake");
+  } catch (const InputError& e) {
+    throw ProtocolError(std::string("malformed handshake JSON: ") + e.what());
+  }
+  try {
+    hs.body = json::parse(body);
   } catch (const json::exception& e) {
     throw ProtocolError(std::string("malformed handshake JSON: ") + e.what());
   }

@@ -99,6 +99,27 @@ void render_vg(const std::string& title, const std::string& x_label, const std::
   }
 }
 
+// The V-g / V-f plot of a flutter result, linear or simulated: one curve per reported
+// oscillatory mode (real modes, g = +/-2, are in the tables), a marker per crossing.
+void render_flutter_plot(const FlutterResult& r, const std::string& title, const fs::path& dir, std::vector<std::string>& written) {
+  std::vector<Curve> curves;
+  for (int m : r.reported) {
+    if (!r.modes[m].oscillatory) continue;
+    Curve c{r.modes[m].name, r.tracks.p, {}, {}, ""};
+    for (std::size_t k = 0; k < r.tracks.p.size(); ++k) {
+      c.g.push_back(r.g(m, k));
+      c.f.push_back(frequency_hz(r.tracks.lambda[m][k]));
+    }
+    curves.push_back(std::move(c));
+  }
+  std::vector<std::pair<std::string, double>> markers;
+  for (const auto& c : r.crossings)
+    markers.emplace_back(std::string(c.direction < 0 ? "stable again " : c.kind == Crossing::Kind::kFlutter ? "flutter " : "divergence ") +
+                             r.parameter + " = " + significant(c.value, 6),
+                         c.value);
+  render_vg(title, r.parameter_key, curves, markers, dir / "flutter", written);
+}
+
 // ---------------------------------------------------------------- linearize
 struct LinearizeCli {
   CommonOptions common;
@@ -201,22 +222,7 @@ void run_flutter(const FlutterCli& o) {
   std::vector<std::string> written = {(dir / "v_g.csv").string(), (dir / "v_omega.csv").string(),
                                       (dir / "eigenvalues.csv").string(), (dir / "summary.csv").string(),
                                       (dir / "flutter.json").string()};
-  std::vector<Curve> curves;
-  for (int m : r.reported) {
-    if (!r.modes[m].oscillatory) continue;  // real modes (g = +/-2) are in the tables
-    Curve c{r.modes[m].name, r.tracks.p, {}, {}, ""};
-    for (std::size_t k = 0; k < r.tracks.p.size(); ++k) {
-      c.g.push_back(r.g(m, k));
-      c.f.push_back(frequency_hz(r.tracks.lambda[m][k]));
-    }
-    curves.push_back(std::move(c));
-  }
-  std::vector<std::pair<std::string, double>> markers;
-  for (const auto& c : r.crossings)
-    markers.emplace_back(std::string(c.direction < 0 ? "stable again " : c.kind == Crossing::Kind::kFlutter ? "flutter " : "divergence ") +
-                             r.parameter + " = " + significant(c.value, 6),
-                         c.value);
-  render_vg(source->spec().name + ": V-g and V-omega", r.parameter_key, curves, markers, dir / "flutter", written);
+  render_flutter_plot(r, source->spec().name + ": V-g and V-omega", dir, written);
   if (o.quiet) return;
   std::cout << r.file << ": " << r.tracks.p.size() << " values of " << r.parameter << " (" << r.parameter_key << ") in "
             << significant(r.seconds, 3) << " s; " << r.structure << "\n";
@@ -233,20 +239,7 @@ void write_flutter_outputs(const FlutterResult& r, const std::string& title, con
   r.write_tables(dir);
   for (const char* name : {"v_g.csv", "v_omega.csv", "eigenvalues.csv", "summary.csv", "flutter.json"})
     written.push_back((dir / name).string());
-  std::vector<Curve> curves;
-  for (int m : r.reported) {
-    Curve c{r.modes[m].name, r.tracks.p, {}, {}, ""};
-    for (std::size_t k = 0; k < r.tracks.p.size(); ++k) {
-      c.g.push_back(r.g(m, k));
-      c.f.push_back(frequency_hz(r.tracks.lambda[m][k]));
-    }
-    curves.push_back(std::move(c));
-  }
-  std::vector<std::pair<std::string, double>> markers;
-  for (const auto& c : r.crossings)
-    markers.emplace_back(std::string(c.direction < 0 ? "stable again " : "flutter ") + r.parameter + " = " + significant(c.value, 6),
-                         c.value);
-  render_vg(title, r.parameter_key, curves, markers, dir / "flutter", written);
+  render_flutter_plot(r, title, dir, written);
 }
 
 void run_simulated_flutter(const FlutterCli& o) {

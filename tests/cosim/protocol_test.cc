@@ -89,6 +89,21 @@ TEST(CosimProtocol, HandshakeCarriesMagicVersionAndJson) {
   EXPECT_THROW(decode_handshake(reinterpret_cast<const std::uint8_t*>(http.data()), http.size()), ProtocolError);
 }
 
+// A HELLO nested 20,000 levels deep (40 KB, inside the payload cap) is refused by the depth
+// bound before the recursive parser sees it: a message, not a stack overflow.
+TEST(CosimProtocol, DeeplyNestedHandshakeIsRefusedByTheDepthBound) {
+  std::string payload = "aeroblks";
+  payload.append({1, 0, 0, 0});  // version 1, little-endian
+  payload += std::string(20000, '[') + std::string(20000, ']');
+  try {
+    decode_handshake(reinterpret_cast<const std::uint8_t*>(payload.data()), payload.size());
+    FAIL() << "accepted";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("malformed handshake JSON"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nest"), std::string::npos) << e.what();
+  }
+}
+
 TEST(CosimProtocol, ErrorFrameRoundTrip) {
   const auto frame = encode_error(ErrorKind::kInput, "bad k");
   const FrameHeader h = decode_header(frame.data());
