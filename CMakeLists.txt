@@ -69,6 +69,9 @@ add_subdirectory(editor-cli)
 add_subdirectory(python)
 add_subdirectory(tests)
 add_subdirectory(fuzz)
+# Benchmarks are built on request (`cmake --build build --target runtime_bench`, or
+# `--target benchmarks` for all), not by the test command: they test nothing, and building
+# them took about a minute of CI's budget.
 if(benchmark_FOUND)
-  add_subdirectory(bench)
+  add_subdirectory(bench EXCLUDE_FROM_ALL)
 endif()
