@@ -303,6 +303,19 @@ void RemoteSuperblockBody::initialize() {
   std::fill(signals_.begin(), signals_.end(), 0.0);
 }
 
+BlockContext RemoteSuperblockBody::inner_context(int b, double t) const {
+  const auto& cb = diagram_->blocks[b];
+  BlockContext c;
+  c.t = t;
+  c.u = input_ptr_.data() + input_begin_[b];
+  c.u_width = cb.input_width.data();
+  c.xd = xd_.data() + cb.xd_offset;
+  c.nxd = cb.nxd;
+  c.mode = modes_.data() + cb.mode_offset;
+  c.nmode = cb.nmode;
+  return c;
+}
+
 void RemoteSuperblockBody::evaluate(double t, const double* const* u, bool integrating) const {
   const CompiledDiagram& d = *diagram_;
   for (std::size_t i = 0, at = 0; i < port_source_.size(); ++i) {
@@ -314,14 +327,7 @@ void RemoteSuperblockBody::evaluate(double t, const double* const* u, bool integ
   }
   for (int b : schedule_) {
     const auto& cb = d.blocks[b];
-    BlockContext c;
-    c.t = t;
-    c.u = input_ptr_.data() + input_begin_[b];
-    c.u_width = cb.input_width.data();
-    c.xd = xd_.data() + cb.xd_offset;
-    c.nxd = cb.nxd;
-    c.mode = modes_.data() + cb.mode_offset;
-    c.nmode = cb.nmode;
+    BlockContext c = inner_context(b, t);
     c.integrating = integrating;
     cb.block->outputs(c, BlockOutputs{output_ptr_.data() + output_begin_[b], cb.output_width.data()});
   }
@@ -345,14 +351,7 @@ void RemoteSuperblockBody::discrete_update(const BlockContext& ctx, std::span<do
   for (int b : schedule_) {
     const auto& cb = diagram_->blocks[b];
     if (cb.kind != RateKind::kDiscrete) continue;
-    BlockContext c;
-    c.t = ctx.t;
-    c.u = input_ptr_.data() + input_begin_[b];
-    c.u_width = cb.input_width.data();
-    c.xd = xd_.data() + cb.xd_offset;
-    c.nxd = cb.nxd;
-    c.mode = modes_.data() + cb.mode_offset;
-    c.nmode = cb.nmode;
+    const BlockContext c = inner_context(b, ctx.t);
     cb.block->discrete_update(c, std::span<double>(xd_next_.data() + cb.xd_offset, cb.nxd));
   }
 }

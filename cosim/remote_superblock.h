@@ -50,6 +50,8 @@ class RemoteSuperblockBody final : public Block {
   [[noreturn]] void refuse(const std::string& inner, const std::string& message) const;
   // Writes the inputs into the port sources' signals and evaluates every inner block.
   void evaluate(double t, const double* const* u, bool integrating) const;
+  // Inner block b's context at t: its inputs, discrete state and modes in this body's buffers.
+  BlockContext inner_context(int b, double t) const;
 
   std::string id_, file_, body_hash_;
   nlohmann::ordered_json body_;
