@@ -332,7 +332,8 @@ Identification identify(std::shared_ptr<const DiagramSource> source, const Ident
       if (b.is_object() && b.value("id", "") == o.block) {
         found = true;
         const std::string type = b.value("type", "");
-        if (type != kCfdType)  // before the overrides of a CFD block's parameters are applied to it
+        const auto* entry = BlockRegistry::global().find(type);  // the type or an alias of it (aero.cfd2d)
+        if (!entry || entry->schema.type != kCfdType)  // before the overrides of a CFD block's parameters are applied to it
           throw InputError(ErrorLocation{file, o.block, "--block"},
                            "block '" + o.block + "' is a " + type + ", not a CFD block (" + kCfdType +
                                "): identify drives the CFD block alone");

@@ -59,6 +59,12 @@ std::string wrap(const std::string& text, std::size_t indent, std::size_t width)
   return out;
 }
 
+std::string join_names(const std::vector<std::string>& names, const std::string& quote) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + quote + n + quote;
+  return out;
+}
+
 std::string pad(const std::string& s, std::size_t n) { return s.size() >= n ? s + " " : s + std::string(n - s.size(), ' '); }
 
 }  // namespace
@@ -68,11 +74,12 @@ BlockDescription describe_block(const std::string& type) {
   const auto* entry = registry.find(type);
   if (!entry)
     throw InputError(ErrorLocation{"", "", "TYPE"}, "unknown block type '" + type + "'" +
-                                                        did_you_mean(type, registry.types()) +
+                                                        did_you_mean(type, registry.names()) +
                                                         "; `aeroblocks blocks` lists them");
   const BlockSchema& schema = entry->schema;
   BlockDescription d;
   d.type = schema.type;
+  d.aliases = registry.aliases_of(schema.type);
   d.summary = schema.summary;
   d.description = schema.description;
   d.sample_time_doc = schema.sample_time;
@@ -161,9 +168,34 @@ BlockDescription describe_block(const std::string& type) {
   return d;
 }
 
+std::string block_list_text() {
+  const auto& registry = BlockRegistry::global();
+  std::ostringstream s;
+  for (const auto& type : registry.types()) {
+    const auto& schema = registry.find(type)->schema;
+    s << type << "  " << schema.summary << "\n";
+    const auto aliases = registry.aliases_of(type);
+    if (!aliases.empty()) s << "    also named: " << join_names(aliases, "") << " (the same block)\n";
+    std::string ins, outs;
+    for (const auto& p : schema.inputs) ins += (ins.empty() ? "" : ", ") + p.name;
+    for (const auto& p : schema.outputs) outs += (outs.empty() ? "" : ", ") + p.name;
+    s << "    in: " << (ins.empty() ? "-" : ins) << "   out: " << (outs.empty() ? "-" : outs) << "   sample time: "
+      << (schema.sample_time.empty() ? "inherited" : schema.sample_time) << "\n";
+    std::string params;
+    for (const auto& p : schema.params) {
+      params += (params.empty() ? "" : ", ") + p.name;
+      if (!p.unit.empty() && p.unit != "-") params += " [" + p.unit + "]";
+      if (p.default_value) params += "=" + p.default_value->dump();
+    }
+    s << "    params: " << (params.empty() ? "-" : params) << "\n";
+  }
+  return s.str();
+}
+
 std::string describe_text(const BlockDescription& d) {
   std::ostringstream s;
   s << d.type << ": " << d.summary << "\n";
+  if (!d.aliases.empty()) s << "Also named: " << join_names(d.aliases, "") << " (the same block)\n";
   if (!d.description.empty()) s << "\n" << wrap(d.description, 2, 92);
   s << "\nParameters:";
   if (d.params.empty()) s << " none";
@@ -234,6 +266,7 @@ std::string describe_markdown(const BlockDescription& d) {
     return out;
   };
   s << "### `" << d.type << "`\n\n" << d.summary << "\n\n";
+  if (!d.aliases.empty()) s << "Also named " << join_names(d.aliases, "`") << " (the same block).\n\n";
   if (!d.description.empty()) s << d.description << "\n\n";
   if (!d.params.empty()) {
     s << "| parameter | kind | unit | default | range | meaning |\n|---|---|---|---|---|---|\n";
@@ -292,6 +325,7 @@ nlohmann::json describe_json(const BlockDescription& d) {
   };
   json j = {{"type", d.type}, {"summary", d.summary}, {"description", d.description}, {"parameters", params},
             {"sample_time", d.sample_time_doc}, {"example_params", d.example_params}};
+  if (!d.aliases.empty()) j["aliases"] = d.aliases;
   if (!d.example_error.empty()) {
     j["example_error"] = d.example_error;
     return j;

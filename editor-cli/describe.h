@@ -30,6 +30,7 @@ struct ParamDescription {
 
 struct BlockDescription {
   std::string type, summary, description;
+  std::vector<std::string> aliases;  // other names of the same block type
   std::string sample_time_doc;       // the schema's words
   std::string declared_sample_time;  // what the example block declared
   nlohmann::json example_params;
@@ -42,8 +43,13 @@ struct BlockDescription {
   std::string example_error;  // set when the example could not be instantiated
 };
 
-// Throws InputError for an unknown type (with the closest names).
+// Throws InputError for an unknown type (with the closest names); an alias describes the
+// type it names.
 BlockDescription describe_block(const std::string& type);
+
+// `aeroblocks blocks`: every type, one entry each (its aliases named in it), with its
+// ports, sample time and parameters.
+std::string block_list_text();
 
 std::string describe_text(const BlockDescription& d);
 std::string describe_markdown(const BlockDescription& d);

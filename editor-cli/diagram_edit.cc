@@ -167,7 +167,7 @@ void DiagramEditor::add_block(const std::string& type, const std::string& id, co
   const auto& registry = BlockRegistry::global();
   const auto* entry = registry.find(type);
   if (!entry)
-    refuse(file_, id, "type", "unknown block type '" + type + "'" + did_you_mean(type, registry.types()) +
+    refuse(file_, id, "type", "unknown block type '" + type + "'" + did_you_mean(type, registry.names()) +
                                   "; `aeroblocks blocks` lists them");
   Document values = Document::object();
   for (const auto& p : params) {

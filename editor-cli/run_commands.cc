@@ -4,12 +4,12 @@
 #include <memory>
 
 #include "editor-cli/commands.h"
+#include "editor-cli/describe.h"
 #include "editor-cli/plot_output.h"
 #include "editor-cli/progress.h"
 #include "editor-cli/run_metadata.h"
 #include "runtime/core/errors.h"
 #include "runtime/core/number_text.h"
-#include "runtime/core/registry.h"
 #include "runtime/graph/compiler.h"
 #include "runtime/sim/simulator.h"
 #ifdef AEROBLOCKS_HAVE_HDF5
@@ -100,26 +100,6 @@ void run_diagram(const RunOptions& o) {
   if (!result.ok) throw RunError(result.error + " (the " + std::to_string(result.rows()) + " rows recorded so far are in " + out.string() + ")");
 }
 
-void list_blocks() {
-  const auto& registry = BlockRegistry::global();
-  for (const auto& type : registry.types()) {
-    const auto& schema = registry.find(type)->schema;
-    std::cout << type << "  " << schema.summary << "\n";
-    std::string ins, outs;
-    for (const auto& p : schema.inputs) ins += (ins.empty() ? "" : ", ") + p.name;
-    for (const auto& p : schema.outputs) outs += (outs.empty() ? "" : ", ") + p.name;
-    std::cout << "    in: " << (ins.empty() ? "-" : ins) << "   out: " << (outs.empty() ? "-" : outs) << "   sample time: "
-              << (schema.sample_time.empty() ? "inherited" : schema.sample_time) << "\n";
-    std::string params;
-    for (const auto& p : schema.params) {
-      params += (params.empty() ? "" : ", ") + p.name;
-      if (!p.unit.empty() && p.unit != "-") params += " [" + p.unit + "]";
-      if (p.default_value) params += "=" + p.default_value->dump();
-    }
-    std::cout << "    params: " << (params.empty() ? "-" : params) << "\n";
-  }
-}
-
 }  // namespace
 
 void add_run_commands(CLI::App& app) {
@@ -150,7 +130,7 @@ void add_run_commands(CLI::App& app) {
   });
 
   auto* blocks = app.add_subcommand("blocks", "list the block types with their ports and parameters");
-  blocks->callback([] { list_blocks(); });
+  blocks->callback([] { std::cout << block_list_text(); });
 }
 
 }  // namespace aeroblocks::cli

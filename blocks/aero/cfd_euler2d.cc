@@ -341,5 +341,6 @@ void CfdEuler2d::restore_state() {
 }
 
 AEROBLOCKS_REGISTER_BLOCK(CfdEuler2d);
+AEROBLOCKS_REGISTER_BLOCK_ALIAS(CfdEuler2d, "aero.cfd2d");  // the name that says it runs Euler, RANS-SA or laminar
 
 }  // namespace aeroblocks::blocks

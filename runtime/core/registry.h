@@ -53,17 +53,32 @@ class BlockRegistry {
   static BlockRegistry& global();
 
   void add(BlockSchema schema, BlockFactory factory);
-  const Entry* find(const std::string& type) const;
+  // `alias` names the registered `type` too (e.g. a name that says what a block has become,
+  // beside the older one that existing diagrams use): find() resolves it, types() omits it.
+  void add_alias(const std::string& alias, const std::string& type);
+  // The entry of a type or of an alias of it; nullptr for neither.
+  const Entry* find(const std::string& name) const;
+  // The registered types, without their aliases (one name per block).
   std::vector<std::string> types() const;
+  // The aliases of `type`, sorted; empty for none.
+  std::vector<std::string> aliases_of(const std::string& type) const;
+  // Every name find() accepts, types and aliases (for "did you mean").
+  std::vector<std::string> names() const;
 
  private:
   std::map<std::string, Entry> entries_;
+  std::map<std::string, std::string> aliases_;  // alias -> type
 };
 
 namespace detail {
 struct BlockRegistrar {
   BlockRegistrar(BlockSchema (*schema)(), BlockFactory factory) {
     BlockRegistry::global().add(schema(), std::move(factory));
+  }
+};
+struct BlockAliasRegistrar {
+  BlockAliasRegistrar(BlockSchema (*schema)(), const char* alias) {
+    BlockRegistry::global().add_alias(alias, schema().type);
   }
 };
 }  // namespace detail
@@ -75,6 +90,12 @@ struct BlockRegistrar {
       &Class::schema, [](const ::aeroblocks::BlockConfig& config) {               \
         return std::unique_ptr<::aeroblocks::Block>(new Class(config));           \
       })
+
+// After AEROBLOCKS_REGISTER_BLOCK(Class): AEROBLOCKS_REGISTER_BLOCK_ALIAS(Class, "family.other")
+// accepts a second name for the same block (its type() stays the schema's).
+#define AEROBLOCKS_REGISTER_BLOCK_ALIAS(Class, alias)                                      \
+  static const ::aeroblocks::detail::BlockAliasRegistrar aeroblocks_alias_registrar_##Class( \
+      &Class::schema, alias)
 
 }  // namespace aeroblocks
 

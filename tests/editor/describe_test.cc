@@ -6,10 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 
 #include "edit_support.h"
 #include "runtime/core/errors.h"
+#include "runtime/core/json_reader.h"
 #include "runtime/core/registry.h"
+#include "runtime/graph/compiler.h"
+#include "tests/support/paths.h"
 
 using namespace aeroblocks;
 using namespace aeroblocks::cli;
@@ -102,4 +106,61 @@ TEST(Describe, ANullDefaultIsOptionalNotRequired) {
   EXPECT_EQ(tf.params[0].name, "num");
   EXPECT_TRUE(tf.params[0].required);
   EXPECT_NE(describe_text(tf).find("required"), std::string::npos);
+}
+
+// aero.cfd2d is another name of aero.cfd_euler2d (the block runs Euler, RANS-SA or laminar
+// flow). The shipped RANS diagram names it; the same document under the older name is the
+// reference: both must compile to one block type with the same ports and widths.
+TEST(BlockAlias, Cfd2dCompilesToTheBlockOfTheOlderName) {
+  const auto path = std::filesystem::path(::aeroblocks::testing::source_dir()) / "diagrams" / "bact_rans_open_loop.json";
+  auto document = read_json_file(path);
+  nlohmann::ordered_json* aero = nullptr;
+  for (auto& b : document["blocks"])
+    if (b["id"] == "aero") aero = &b;
+  ASSERT_NE(aero, nullptr);
+  ASSERT_EQ((*aero)["type"], "aero.cfd2d") << "the RANS diagram flies the block by its new name";
+  const auto by_new_name = compile_diagram(parse_diagram(document, path.string()));
+  (*aero)["type"] = "aero.cfd_euler2d";
+  const auto by_old_name = compile_diagram(parse_diagram(document, path.string()));
+
+  const auto& a = *by_new_name->blocks[by_new_name->find_block("aero")].block;
+  const auto& b = *by_old_name->blocks[by_old_name->find_block("aero")].block;
+  EXPECT_EQ(a.type(), b.type());
+  ASSERT_EQ(a.inputs().size(), b.inputs().size());
+  for (std::size_t i = 0; i < a.inputs().size(); ++i) {
+    EXPECT_EQ(a.inputs()[i].name, b.inputs()[i].name);
+    EXPECT_EQ(a.inputs()[i].width, b.inputs()[i].width) << a.inputs()[i].name;
+  }
+  ASSERT_EQ(a.outputs_decl().size(), b.outputs_decl().size());
+  for (std::size_t o = 0; o < a.outputs_decl().size(); ++o) {
+    EXPECT_EQ(a.outputs_decl()[o].name, b.outputs_decl()[o].name);
+    EXPECT_EQ(a.outputs_decl()[o].width, b.outputs_decl()[o].width) << a.outputs_decl()[o].name;
+  }
+  EXPECT_EQ(a.sample_time().describe(), b.sample_time().describe());
+}
+
+// The listing has one entry for the block, naming the alias in it; `describe` of the alias
+// describes the block under its type, and a misspelt alias is suggested.
+TEST(BlockAlias, TheListingNamesTheAliasInTheOneEntry) {
+  const std::string list = block_list_text();
+  const auto entry = list.find("aero.cfd_euler2d  ");
+  ASSERT_NE(entry, std::string::npos) << list;
+  // The entry runs to the next line that does not start with spaces.
+  std::size_t end = entry;
+  while ((end = list.find('\n', end)) != std::string::npos && end + 1 < list.size() && list[end + 1] == ' ') ++end;
+  const std::string cfd_entry = list.substr(entry, end == std::string::npos ? std::string::npos : end - entry);
+  EXPECT_NE(cfd_entry.find("also named: aero.cfd2d (the same block)"), std::string::npos) << cfd_entry;
+  EXPECT_EQ(list.find("\naero.cfd2d"), std::string::npos) << "aero.cfd2d listed as a second block";
+
+  const auto d = describe_block("aero.cfd2d");
+  EXPECT_EQ(d.type, "aero.cfd_euler2d");
+  EXPECT_EQ(d.aliases, (std::vector<std::string>{"aero.cfd2d"}));
+  EXPECT_NE(describe_text(d).find("Also named: aero.cfd2d"), std::string::npos);
+  EXPECT_EQ(describe_json(d)["aliases"], nlohmann::json::array({"aero.cfd2d"}));
+  try {
+    describe_block("aero.cfd2");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'aero.cfd2d'"), std::string::npos) << e.what();
+  }
 }
