@@ -20,6 +20,7 @@ using ojson = nlohmann::ordered_json;
 namespace {
 
 constexpr const char* kPortSourcePrefix = "superblock_input_";
+constexpr std::uint64_t kEveryRate = ~std::uint64_t{0};  // a due mask: every discrete block
 
 // "a.b.y" -> {"a.b", "y"}
 PortRef split(const std::string& text) {
@@ -148,6 +149,7 @@ void RemoteSuperblockBody::refuse(const std::string& inner, const std::string& m
 void RemoteSuperblockBody::on_input_widths(std::span<const int> widths) {
   // The body as a diagram of its own: one constant source per input port (its signal is
   // overwritten with the port's values and it is never evaluated), linked to the inner inputs.
+  context_.reset();  // it refers to the body compiled before, if any
   ojson doc = body_;
   doc.erase("record");
   doc.erase("output");
@@ -268,52 +270,20 @@ void RemoteSuperblockBody::on_input_widths(std::span<const int> widths) {
     declare_sample_time(SampleTime::discrete(d.rates[0].period_seconds, d.rates[0].offset_seconds));
   }
 
-  schedule_.clear();
-  for (int b : d.schedule)
-    if (!skip_[b]) schedule_.push_back(b);
-  signals_.assign(d.signal_size, 0.0);
-  xd_.assign(d.nxd, 0.0);
-  xd_next_.assign(d.nxd, 0.0);
-  modes_.assign(d.nmode, 0);
-  input_ptr_.clear();
-  input_begin_.clear();
-  output_ptr_.clear();
-  output_begin_.clear();
-  for (const auto& cb : d.blocks) {
-    input_begin_.push_back(static_cast<int>(input_ptr_.size()));
-    for (int s : cb.input_signal) input_ptr_.push_back(signals_.data() + s);
-    output_begin_.push_back(static_cast<int>(output_ptr_.size()));
-    for (int s : cb.output_signal) output_ptr_.push_back(signals_.data() + s);
-  }
+  evaluated_.assign(d.blocks.size(), 1);
+  for (std::size_t b = 0; b < d.blocks.size(); ++b) evaluated_[b] = !skip_[b];
+  context_ = std::make_unique<DiagramContext>(*diagram_);
   int nu = 0;
   for (int w : widths) nu += w;
   last_u_.assign(nu, 0.0);
 }
 
 void RemoteSuperblockBody::initialize() {
-  if (!diagram_) throw RunError("superblock '" + id_ + "': initialize() before its input widths were known");
+  if (!context_) throw RunError("superblock '" + id_ + "': initialize() before its input widths were known");
   for (auto& cb : diagram_->blocks) cb.block->initialize();
-  std::vector<double> x0;
-  for (auto& cb : diagram_->blocks) {
-    cb.block->initial_state(std::span<double>(x0.data(), 0), std::span<double>(xd_.data() + cb.xd_offset, cb.nxd),
-                            std::span<int>(modes_.data() + cb.mode_offset, cb.nmode));
-  }
-  xd_next_ = xd_;
+  context_->set_initial_state();
   // Every call evaluates the whole schedule, constant blocks included: nothing to prime here.
-  std::fill(signals_.begin(), signals_.end(), 0.0);
-}
-
-BlockContext RemoteSuperblockBody::inner_context(int b, double t) const {
-  const auto& cb = diagram_->blocks[b];
-  BlockContext c;
-  c.t = t;
-  c.u = input_ptr_.data() + input_begin_[b];
-  c.u_width = cb.input_width.data();
-  c.xd = xd_.data() + cb.xd_offset;
-  c.nxd = cb.nxd;
-  c.mode = modes_.data() + cb.mode_offset;
-  c.nmode = cb.nmode;
-  return c;
+  std::fill(context_->signals.begin(), context_->signals.end(), 0.0);
 }
 
 void RemoteSuperblockBody::evaluate(double t, const double* const* u, bool integrating) const {
@@ -321,22 +291,17 @@ void RemoteSuperblockBody::evaluate(double t, const double* const* u, bool integ
   for (std::size_t i = 0, at = 0; i < port_source_.size(); ++i) {
     const auto& src = d.blocks[port_source_[i]];
     const int w = src.output_width[0];
-    std::copy_n(u[i], w, signals_.data() + src.output_signal[0]);
+    std::copy_n(u[i], w, context_->signals.data() + src.output_signal[0]);
     std::copy_n(u[i], w, last_u_.data() + at);
     at += w;
   }
-  for (int b : schedule_) {
-    const auto& cb = d.blocks[b];
-    BlockContext c = inner_context(b, t);
-    c.integrating = integrating;
-    cb.block->outputs(c, BlockOutputs{output_ptr_.data() + output_begin_[b], cb.output_width.data()});
-  }
+  context_->outputs_of(t, context_->x.data(), evaluated_, integrating);
 }
 
 void RemoteSuperblockBody::outputs(const BlockContext& ctx, const BlockOutputs& y) const {
   evaluate(ctx.t, ctx.u, ctx.integrating);
   for (std::size_t o = 0; o < output_signal_.size(); ++o)
-    std::copy_n(signals_.data() + output_signal_[o], y.y_width[o], y.y[o]);
+    std::copy_n(context_->signals.data() + output_signal_[o], y.y_width[o], y.y[o]);
 }
 
 void RemoteSuperblockBody::discrete_update(const BlockContext& ctx, std::span<double>) {
@@ -348,21 +313,11 @@ void RemoteSuperblockBody::discrete_update(const BlockContext& ctx, std::span<do
     at += w;
   }
   if (!same) evaluate(ctx.t, ctx.u, false);
-  for (int b : schedule_) {
-    const auto& cb = diagram_->blocks[b];
-    if (cb.kind != RateKind::kDiscrete) continue;
-    const BlockContext c = inner_context(b, ctx.t);
-    cb.block->discrete_update(c, std::span<double>(xd_next_.data() + cb.xd_offset, cb.nxd));
-  }
+  // The body has one discrete rate; its port sources are constant, so never due.
+  context_->compute_discrete_update(ctx.t, kEveryRate);
 }
 
-void RemoteSuperblockBody::commit_discrete_update() {
-  std::copy(xd_next_.begin(), xd_next_.end(), xd_.begin());
-  for (int b : schedule_) {
-    const auto& cb = diagram_->blocks[b];
-    if (cb.kind == RateKind::kDiscrete) cb.block->commit_discrete_update();
-  }
-}
+void RemoteSuperblockBody::commit_discrete_update() { context_->apply_discrete_update(kEveryRate); }
 
 void RemoteSuperblockBody::finish() {
   if (!diagram_) return;

@@ -2,8 +2,9 @@
 // with "remote" runs as one block, both as the client's local declaration (ports, widths, rate)
 // and in `aeroblocks serve`, which builds it from the registry like any other block and steps
 // it with StandaloneBlock. The block compiles its body (an inline diagram, sent whole in the
-// handshake as its "body" parameter) and runs it at each call: outputs of every inner block in
-// the body's schedule from the state before the hit, then the discrete updates.
+// handshake as its "body" parameter) and runs it at each call in a DiagramContext of its own:
+// outputs of every inner block in the body's schedule from the state before the hit, then the
+// discrete updates.
 //
 // Only bodies without continuous states or zero crossings and with at most one discrete rate
 // (constant and inherited blocks beside it) qualify; others are refused when the widths are
@@ -17,6 +18,7 @@
 #include "runtime/core/block.h"
 #include "runtime/core/registry.h"
 #include "runtime/graph/compiler.h"
+#include "runtime/sim/diagram_context.h"
 
 namespace aeroblocks::cosim {
 
@@ -50,8 +52,6 @@ class RemoteSuperblockBody final : public Block {
   [[noreturn]] void refuse(const std::string& inner, const std::string& message) const;
   // Writes the inputs into the port sources' signals and evaluates every inner block.
   void evaluate(double t, const double* const* u, bool integrating) const;
-  // Inner block b's context at t: its inputs, discrete state and modes in this body's buffers.
-  BlockContext inner_context(int b, double t) const;
 
   std::string id_, file_, body_hash_;
   nlohmann::ordered_json body_;
@@ -61,17 +61,13 @@ class RemoteSuperblockBody final : public Block {
   std::vector<std::string> output_sources_;              // per output port: inner "block.port"
 
   std::unique_ptr<CompiledDiagram> diagram_;
+  // The body's values (signals, discrete state, modes) and its evaluation; outputs() is const
+  // for the outer block, not for the body it runs.
+  std::unique_ptr<DiagramContext> context_;
   std::vector<int> port_source_;   // per input port: its source block's index
   std::vector<char> skip_;         // per block: a port source (not evaluated)
-  std::vector<int> schedule_;      // the body's schedule without the port sources
-  std::vector<int> output_signal_;  // per output port: offset in signals_
-  mutable std::vector<double> signals_;
-  std::vector<double> xd_, xd_next_;
-  mutable std::vector<int> modes_;
-  std::vector<const double*> input_ptr_;
-  std::vector<int> input_begin_;
-  std::vector<double*> output_ptr_;
-  std::vector<int> output_begin_;
+  std::vector<char> evaluated_;    // per block: not a port source (what each call evaluates)
+  std::vector<int> output_signal_;  // per output port: offset in the body's signals
   mutable std::vector<double> last_u_;  // the inputs of the last evaluation
 };
 

@@ -119,6 +119,11 @@ void DiagramContext::on_zero_crossings(double t, const int* directions) {
 }
 
 void DiagramContext::discrete_update(double t, std::uint64_t mask) {
+  compute_discrete_update(t, mask);
+  apply_discrete_update(mask);
+}
+
+void DiagramContext::compute_discrete_update(double t, std::uint64_t mask) {
   // Every due block reads the state before the hit and writes a separate buffer, so the
   // order of the blocks cannot matter; the buffers are then applied together.
   for (std::size_t b = 0; b < diagram_.blocks.size(); ++b) {
@@ -127,6 +132,9 @@ void DiagramContext::discrete_update(double t, std::uint64_t mask) {
     cb.block->discrete_update(context(static_cast<int>(b), t, x.data(), false),
                               std::span<double>(xd_next.data() + cb.xd_offset, cb.nxd));
   }
+}
+
+void DiagramContext::apply_discrete_update(std::uint64_t mask) {
   for (std::size_t b = 0; b < diagram_.blocks.size(); ++b) {
     auto& cb = diagram_.blocks[b];
     if (!due(cb, mask) || deferred_[b]) continue;
@@ -151,9 +159,9 @@ void DiagramContext::update_at_interval_end(double t, const std::vector<char>& m
   }
 }
 
-void DiagramContext::outputs_of(double t, const double* x_all, const std::vector<char>& member) {
+void DiagramContext::outputs_of(double t, const double* x_all, const std::vector<char>& member, bool integrating) {
   for (int b : diagram_.schedule)
-    if (member[b]) evaluate(b, t, x_all, false);
+    if (member[b]) evaluate(b, t, x_all, integrating);
 }
 
 void DiagramContext::snapshot_discrete_to_continuous(std::uint64_t mask) {

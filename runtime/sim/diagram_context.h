@@ -36,12 +36,18 @@ class DiagramContext {
   // Blocks marked deferred are left out (the strong coupling scheme updates them at the end
   // of their interval instead, with update_at_interval_end).
   void discrete_update(double t, std::uint64_t due);
+  // Its two halves, for a block that runs a diagram inside its own discrete_update and
+  // commit_discrete_update (the remote superblock body): the next states of the due blocks
+  // into xd_next, then applied and committed.
+  void compute_discrete_update(double t, std::uint64_t due);
+  void apply_discrete_update(std::uint64_t due);
   void set_update_deferred(int block, bool deferred) { deferred_[block] = deferred; }
   // The strong scheme's update of the blocks in `member` (a flag per block) over the interval
   // ending at t, from the inputs at t (BlockContext::inputs_at_interval_end); all applied
   // together and committed. Then outputs_of() recomputes their outputs at t.
   void update_at_interval_end(double t, const std::vector<char>& member);
-  void outputs_of(double t, const double* x, const std::vector<char>& member);
+  // Outputs of the blocks in `member`, in schedule order; `integrating` as in BlockContext.
+  void outputs_of(double t, const double* x, const std::vector<char>& member, bool integrating = false);
 
   // The discrete outputs that reach the continuous part, copied so that a hit can tell
   // whether it changed them (a discontinuity for the solver) or not.
