@@ -13,6 +13,7 @@
 
 #include "cfd/euler_solver.h"
 #include "cfd/wall_profile.h"
+#include "tests/cfd/wall_resolved_grid_spec.h"
 
 namespace aeroblocks::cfd::flat_plate {
 
@@ -33,14 +34,7 @@ inline Airfoil airfoil() {
   return Airfoil::from_points(pts, "flat plate");
 }
 
-inline GridSpec grid_spec(int ni, int nj, double yplus) {
-  GridSpec spec;
-  spec.ni = ni;
-  spec.nj = nj;
-  spec.yplus = yplus;
-  spec.reynolds = kReynoldsChord;
-  return spec;
-}
+inline GridSpec grid_spec(int ni, int nj, double yplus) { return wall_resolved_grid_spec(ni, nj, yplus, kReynoldsChord); }
 
 inline FlowConditions flow(FlowModel model = FlowModel::rans_sa) {
   FlowConditions f{kMach, 0.0, 1.4};

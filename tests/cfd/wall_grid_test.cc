@@ -10,6 +10,7 @@
 #include "cfd/euler_solver.h"
 #include "cfd/grid.h"
 #include "cfd/grid_quality.h"
+#include "tests/cfd/wall_resolved_grid_spec.h"
 
 namespace aeroblocks::cfd {
 namespace {
@@ -32,18 +33,9 @@ TEST(WallSpacing, SchlichtingAtMidChordByHand) {
   EXPECT_THROW(flat_plate_skin_friction(10.0), std::invalid_argument);
 }
 
-GridSpec resolved(int ni, int nj, double yplus, double reynolds) {
-  GridSpec s;
-  s.ni = ni;
-  s.nj = nj;
-  s.yplus = yplus;
-  s.reynolds = reynolds;
-  return s;
-}
-
 TEST(WallResolvedGrid, CellHeightsAlongMidChordAreOneGeometricSeries) {
   const Airfoil foil = Airfoil::naca4("0012");
-  const GridSpec spec = resolved(64, 96, 1.0, 6e6);
+  const GridSpec spec = wall_resolved_grid_spec(64, 96, 1.0, 6e6);
   const OGrid g = make_ogrid(foil, spec);
   ASSERT_TRUE(g.wall_resolved);
   const int im = g.ni / 4;
@@ -72,7 +64,7 @@ TEST(WallResolvedGrid, CellHeightsAlongMidChordAreOneGeometricSeries) {
 
 TEST(WallResolvedGrid, TooFewCellsAreRefusedNamingTheCellsNeeded) {
   const Airfoil foil = Airfoil::naca4("0012");
-  GridSpec spec = resolved(64, 48, 1.0, 6e6);
+  GridSpec spec = wall_resolved_grid_spec(64, 48, 1.0, 6e6);
   int needed = 0;
   try {
     make_ogrid(foil, spec);
@@ -100,7 +92,7 @@ TEST(WallResolvedGrid, TooFewCellsAreRefusedNamingTheCellsNeeded) {
 
 TEST(WallResolvedGrid, BadSpecificationsAreRefused) {
   const Airfoil foil = Airfoil::naca4("0012");
-  GridSpec s = resolved(64, 96, 1.0, 0.0);
+  GridSpec s = wall_resolved_grid_spec(64, 96, 1.0, 0.0);
   EXPECT_THROW(make_ogrid(foil, s), std::invalid_argument);  // no Reynolds number
   s.reynolds = 6e6;
   s.wall_spacing = 1e-5;
@@ -158,7 +150,7 @@ TEST(GridQuality, WallResolvedAirfoilGrid) {
   // first cells 65 times smaller there and aspect ratios of 4.5e4). What stays: the cosine
   // rule's tangential ratio of 3 next to the sharp trailing edge (x ~ phi^2 there: faces
   // 1 : 3 : 5 ...), and flat cells where the tangential spacing is coarsest.
-  GridSpec spec = resolved(160, 96, 1.0, 6e6);
+  GridSpec spec = wall_resolved_grid_spec(160, 96, 1.0, 6e6);
   spec.wall_normal_start = true;
   const OGrid g = make_ogrid(Airfoil::naca4("0012"), spec);
   const GridQuality q = grid_quality(g);
@@ -177,7 +169,7 @@ TEST(WallResolvedGrid, CamberedSectionDoesNotFold) {
   // wall-normal start does not, on coarse and fine grids and near and far far fields.
   for (int ni : {64, 160, 320})
     for (double radius : {3.0, 20.0, 50.0}) {
-      GridSpec s = resolved(ni, 128, 1.0, 6e6);
+      GridSpec s = wall_resolved_grid_spec(ni, 128, 1.0, 6e6);
       s.farfield_radius = radius;
       s.wall_normal_start = true;
       const OGrid g = make_ogrid(Airfoil::naca4("2412"), s);
@@ -205,7 +197,7 @@ TEST(WallResolvedGrid, DefaultGridGivesTheEulerSolutionOfTheEllipticGrid) {
     s.solve_steady(so);
     return s.coefficients();
   };
-  const GridSpec yplus = resolved(96, 48, 1.0, 1e4);
+  const GridSpec yplus = wall_resolved_grid_spec(96, 48, 1.0, 1e4);
   GridSpec elliptic;
   elliptic.ni = 96;
   elliptic.nj = 48;
