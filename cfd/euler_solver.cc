@@ -66,6 +66,20 @@ FlowModel parse_flow_model(const std::string& name) {
   throw std::invalid_argument("unknown flow model '" + name + "' (expected euler, rans-sa or laminar)");
 }
 
+FlapModel parse_flap_model(const std::string& name) {
+  if (name == "transpiration") return FlapModel::transpiration;
+  if (name == "moved-surface") return FlapModel::moved_surface;
+  throw std::invalid_argument("unknown flap model '" + name + "' (expected transpiration or moved-surface)");
+}
+
+const char* flap_model_name(FlapModel model) {
+  switch (model) {
+    case FlapModel::transpiration: return "transpiration";
+    case FlapModel::moved_surface: return "moved-surface";
+    default: return "by model";
+  }
+}
+
 const char* flow_model_name(FlowModel model) {
   switch (model) {
     case FlowModel::rans_sa: return "rans-sa";
@@ -100,6 +114,14 @@ EulerSolver::EulerSolver(OGrid grid, const FlowConditions& flow, const SolverOpt
     mu_inf_ = freestream_viscosity(flow_);
     nu_tilde_inf_ = flow_.nu_tilde_farfield * mu_inf_;  // rho_inf = 1
   }
+  // The flap: transpiration turns the flow at the wall, which under no-slip has no speed to
+  // turn (2 deg at M 0.3: C_L 0.00001 with rans-sa against 0.147 with Euler; docs/rans.md).
+  if (viscous_ && options_.flap == FlapModel::transpiration)
+    throw std::invalid_argument(std::string("flow model ") + flow_model_name(flow_.model) +
+                                ": the flap cannot be a transpiration condition on a viscous wall (it has no steady "
+                                "effect under no-slip, docs/rans.md); use the moved-surface flap");
+  moved_flap_ = options_.flap == FlapModel::moved_surface || (options_.flap == FlapModel::by_model && viscous_);
+  if (moved_flap_) check_flap_deformation_spec(flap_spec());
   pool_ = std::make_unique<ThreadPool>(options_.threads);
   make_level(grid_, options_.order);
   while (static_cast<int>(levels_.size()) < options_.multigrid_levels) {
@@ -157,6 +179,15 @@ void EulerSolver::make_level(OGrid grid, int order) {
   for (int i = 0; i < ni; ++i) L->on_flap[i] = grid.fj_x[i] > options_.x_hinge ? 1 : 0;
   if (!levels_.empty())
     for (auto* v : {&L->U, &L->U0, &L->Un, &L->Unm1, &L->forcing}) v->assign(4 * n, 0.0);
+  if (moved_flap_) {
+    L->deform = std::make_unique<FlapDeformation>(grid, flap_spec());
+    const std::size_t nodes = grid.node_x.size();
+    for (auto* v : {&L->xn, &L->yn, &L->xnm1, &L->ynm1}) v->assign(nodes, 0.0);
+    for (auto* v : {&L->area_n, &L->area_nm1}) v->assign(n, 0.0);
+    L->vdef_i.assign((ni + 1) * nj, 0.0);
+    L->vdef_j.assign(ni * (nj + 1), 0.0);
+    for (auto* v : {&L->wall_dvx, &L->wall_dvy}) v->assign(ni, 0.0);
+  }
   L->grid = std::move(grid);
   if (viscous_) make_viscous_geometry(*L);
   levels_.push_back(std::move(L));
@@ -180,6 +211,7 @@ void EulerSolver::reset_to_freestream(const Motion& m) {
     s->motion = m;
     s->t = 0.0;
     s->dt_prev = 0.0;
+    s->delta_nm1 = m.delta;
     s->circulation = 0.0;
     for (auto* v : {&s->N, &s->Nn, &s->Nnm1}) std::fill(v->begin(), v->end(), nu_tilde_inf_);
   }
@@ -203,18 +235,116 @@ void EulerSolver::set_state(const std::vector<double>& U, const Motion& m) {
   compute_coefficients(*cur_);
 }
 
-void EulerSolver::set_motion(const Motion& m) {
-  // The flap is a transpiration condition: the flow's tangency to the deflected surface. On a
-  // no-slip wall the flow at the wall has no speed to turn, so a deflection has no steady
-  // effect there (2 deg at M 0.3: C_L 0.00001 with rans-sa against 0.147 with Euler); blowing
-  // the free stream's normal velocity through the wall instead (Stephens, Arena and Gupta)
-  // over-turns it through the boundary layer (C_L 0.36, 2.5 times thin-airfoil theory). Until
-  // the flap is a moved surface, the viscous models refuse it rather than answer wrongly.
-  if (viscous_ && (m.delta != 0.0 || m.deltadot != 0.0))
-    throw std::invalid_argument(std::string("flow model ") + flow_model_name(flow_.model) +
-                                ": the flap cannot be deflected on a viscous wall (its transpiration condition has no "
-                                "steady effect under no-slip, docs/rans.md); fly the flap with the euler model");
+FlapDeformationSpec EulerSolver::flap_spec() const {
+  FlapDeformationSpec spec;
+  spec.x_hinge = options_.x_hinge;
+  spec.fairing = options_.flap_fairing;
+  spec.rigid_radius = options_.flap_rigid_radius;
+  spec.decay_radius = options_.flap_decay_radius;
+  return spec;
+}
+
+void EulerSolver::set_motion(const Motion& m, const FlapStep* step) {
+  if (moved_flap_) {
+    bool changed = false;
+    for (auto& L : levels_) changed = update_flap_geometry(*L, m, step) || changed;
+    if (changed && viscous_) compute_wall_distance();
+  }
   for (auto& L : levels_) set_level_motion(*L, m);
+}
+
+namespace {
+// Shoelace area of cell (i, j) from nodes in the grid's layout (clockwise, so negated).
+inline double cell_area(const double* x, const double* y, int ni, int i, int j) {
+  const int a = j * (ni + 1) + i, b = a + 1, c = b + ni + 1, d = a + ni + 1;
+  return -0.5 * ((x[a] * y[b] - x[b] * y[a]) + (x[b] * y[c] - x[c] * y[b]) + (x[c] * y[d] - x[d] * y[c]) +
+                 (x[d] * y[a] - x[a] * y[d]));
+}
+}  // namespace
+
+bool EulerSolver::update_flap_geometry(Level& L, const Motion& m, const FlapStep* step) {
+  OGrid& g = L.grid;
+  const int ni = g.ni, nj = g.nj;
+  bool changed = false;
+  if (m.delta != L.geometry_delta) {
+    L.deform->nodes(m.delta, g.node_x.data(), g.node_y.data());
+    try {
+      compute_metrics(g);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("a flap deflection of " + std::to_string(m.delta * 180.0 / kPi) +
+                                  " deg folds the deformed grid (" + e.what() +
+                                  "): lower the deflection or widen the deformation (flap_decay_radius)");
+    }
+    if (viscous_) make_viscous_geometry(L);
+    L.geometry_delta = m.delta;
+    changed = true;
+  }
+  L.moving_volumes = step != nullptr;
+  if (!step) {
+    // Held at m: no volume changes; the wall moves at the flap's rate (as transpiration's rate
+    // term does on a fixed wall).
+    std::fill(L.vdef_i.begin(), L.vdef_i.end(), 0.0);
+    std::fill(L.vdef_j.begin(), L.vdef_j.end(), 0.0);
+    for (int i = 0; i < ni; ++i) {
+      double ax = 0.0, ay = 0.0, bx = 0.0, by = 0.0;
+      if (m.deltadot != 0.0) {
+        L.deform->node_velocity(i, m.delta, m.deltadot, ax, ay);
+        L.deform->node_velocity(i + 1, m.delta, m.deltadot, bx, by);
+      }
+      L.wall_dvx[i] = 0.5 * (ax + bx);
+      L.wall_dvy[i] = 0.5 * (ay + by);
+    }
+    return changed;
+  }
+  // A physical step from the time levels n - 1 and n to n + 1 (the grid's nodes now).
+  double* xa = L.xn.data();
+  double* ya = L.yn.data();
+  double* xb = L.xnm1.data();
+  double* yb = L.ynm1.data();
+  L.deform->nodes(step->delta_n, xa, ya);
+  L.deform->nodes(step->delta_nm1, xb, yb);
+  const double* x1 = g.node_x.data();
+  const double* y1 = g.node_y.data();
+  for (int j = 0; j < nj; ++j)
+    for (int i = 0; i < ni; ++i) {
+      L.area_n[j * ni + i] = cell_area(xa, ya, ni, i, j);
+      L.area_nm1[j * ni + i] = cell_area(xb, yb, ni, i, j);
+    }
+  // The grid's normal speed times length on each face is its swept area in the time
+  // derivative's own form, (3 dA^{n+1} - dA^n) / (2 dt) for BDF2 and dA^{n+1} / dt for BDF1:
+  // summed over a cell's faces that is the time term's (3 V^{n+1} - 4 V^n + V^{n-1}) / (2 dt),
+  // so a uniform flow stays uniform on the deforming grid.
+  const double dt = step->dt;
+  auto speed = [&](int a, int b, double sign, double len) {
+    const double now = sign * swept_area_left(xa[a], ya[a], xa[b], ya[b], x1[a], y1[a], x1[b], y1[b]);
+    if (!step->bdf2) return now / (dt * len);
+    const double before = sign * swept_area_left(xb[a], yb[a], xb[b], yb[b], xa[a], ya[a], xa[b], ya[b]);
+    return (3.0 * now - before) / (2.0 * dt * len);
+  };
+  for (int j = 0; j < nj; ++j)
+    for (int i = 0; i <= ni; ++i) {  // along (i, j) -> (i, j + 1), normal to its left
+      const int f = j * (ni + 1) + i, a = j * (ni + 1) + i;
+      L.vdef_i[f] = speed(a, a + ni + 1, 1.0, g.fi_len[f]);
+    }
+  for (int j = 0; j <= nj; ++j)
+    for (int i = 0; i < ni; ++i) {  // along (i, j) -> (i + 1, j), normal to its right
+      const int f = j * ni + i, a = j * (ni + 1) + i;
+      L.vdef_j[f] = speed(a, a + 1, -1.0, g.fj_len[f]);
+    }
+  // The wall's velocity: its midpoint's motion in the same time derivative.
+  for (int i = 0; i < ni; ++i) {
+    const double m1x = 0.5 * (x1[i] + x1[i + 1]), m1y = 0.5 * (y1[i] + y1[i + 1]);
+    const double m0x = 0.5 * (xa[i] + xa[i + 1]), m0y = 0.5 * (ya[i] + ya[i + 1]);
+    if (step->bdf2) {
+      const double mmx = 0.5 * (xb[i] + xb[i + 1]), mmy = 0.5 * (yb[i] + yb[i + 1]);
+      L.wall_dvx[i] = (3.0 * m1x - 4.0 * m0x + mmx) / (2.0 * dt);
+      L.wall_dvy[i] = (3.0 * m1y - 4.0 * m0y + mmy) / (2.0 * dt);
+    } else {
+      L.wall_dvx[i] = (m1x - m0x) / dt;
+      L.wall_dvy[i] = (m1y - m0y) / dt;
+    }
+  }
+  return changed;
 }
 
 void EulerSolver::set_level_motion(Level& L, const Motion& m) {
@@ -244,6 +374,7 @@ void EulerSolver::set_level_motion(Level& L, const Motion& m) {
     L.nxi[f] = nx;
     L.nyi[f] = ny;
     L.vgi[f] = vx * nx + vy * ny;
+    if (L.moving_volumes) L.vgi[f] += L.vdef_i[f];
   }
   double hx, hy;
   rotate(options_.x_hinge - xp, 0.0, hx, hy);
@@ -256,7 +387,26 @@ void EulerSolver::set_level_motion(Level& L, const Motion& m) {
     L.nxj[f] = nx;
     L.nyj[f] = ny;
     L.vgj[f] = vx * nx + vy * ny;
-    if (f < ni) {  // wall face: transpiration about the flap hinge
+    if (L.moving_volumes) L.vgj[f] += L.vdef_j[f];
+    if (f < ni && moved_flap_) {  // wall face of the deformed grid: it moves, no transpiration
+      L.wall_x[f] = xp + rx;
+      L.wall_y[f] = -m.h + ry;
+      double dx, dy;
+      rotate(L.wall_dvx[f], L.wall_dvy[f], dx, dy);
+      double bx = vx + dx, by = vy + dy;
+      if (L.moving_volumes) {  // the normal part is the face's own speed (no mass through it)
+        const double excess = L.vgj[f] - (bx * nx + by * ny);
+        bx += excess * nx;
+        by += excess * ny;
+      }
+      L.wall_nx[f] = nx;
+      L.wall_ny[f] = ny;
+      L.wall_vbn[f] = bx * nx + by * ny;
+      if (viscous_) {
+        L.wall_ux[f] = bx;
+        L.wall_uy[f] = by;
+      }
+    } else if (f < ni) {  // wall face: transpiration about the flap hinge
       L.wall_x[f] = xp + rx;
       L.wall_y[f] = -m.h + ry;
       double ex = nx, ey = ny, bx = vx, by = vy;
@@ -418,7 +568,15 @@ void EulerSolver::evaluate_fluxes(Level& Lv, const double* Ustate) {
       const double* un_ = tt.Un + 4 * (c);                                                           \
       const double* um_ = tt.Unm1 + 4 * (c);                                                         \
       const double area_ = Lv.grid.area[c];                                                          \
-      if (tt.bdf2) {                                                                                 \
+      if (Lv.moving_volumes) { /* the deforming grid: each time level at its own area */          \
+        const double an_ = Lv.area_n[c], am_ = Lv.area_nm1[c];                                       \
+        if (tt.bdf2) {                                                                               \
+          for (int k = 0; k < 4; ++k)                                                                \
+            r[k] += (3.0 * area_ * u_[k] - 4.0 * an_ * un_[k] + am_ * um_[k]) / (2.0 * tt.dt);       \
+        } else {                                                                                     \
+          for (int k = 0; k < 4; ++k) r[k] += (area_ * u_[k] - an_ * un_[k]) / tt.dt;               \
+        }                                                                                            \
+      } else if (tt.bdf2) {                                                                          \
         const double f_ = area_ / (2.0 * tt.dt);                                                     \
         for (int k = 0; k < 4; ++k) r[k] += f_ * (3.0 * u_[k] - 4.0 * un_[k] + um_[k]);              \
       } else {                                                                                       \
@@ -648,7 +806,8 @@ double EulerSolver::cycle(int l, double* U, const TimeTerm& tt, const double* fo
 
 void EulerSolver::compute_coefficients(FlowState& s) const {
   const Level& L0 = *levels_[0];
-  const int ni = grid_.ni;
+  const OGrid& g = L0.grid;  // the deformed grid with a moved-surface flap
+  const int ni = g.ni;
   const Motion& m = s.motion;
   const double q = 0.5 * flow_.mach * flow_.mach;  // rho_inf = 1
   const double a = flow_.alpha_deg * kPi / 180.0;
@@ -680,9 +839,9 @@ void EulerSolver::compute_coefficients(FlowState& s) const {
       px += fv[0];
       py += fv[1];
       // Skin friction along the direction of i, and y+ of the first cell centre.
-      const double len = grid_.fj_len[i];
-      const double tbx = (grid_.node_xi(i + 1, 0) - grid_.node_xi(i, 0)) / len;
-      const double tby = (grid_.node_yi(i + 1, 0) - grid_.node_yi(i, 0)) / len;
+      const double len = g.fj_len[i];
+      const double tbx = (g.node_xi(i + 1, 0) - g.node_xi(i, 0)) / len;
+      const double tby = (g.node_yi(i + 1, 0) - g.node_yi(i, 0)) / len;
       const double tx = c * tbx + sn * tby, ty = -sn * tbx + c * tby;
       const double tau_t = (fv[0] * tx + fv[1] * ty) / len;
       const double tau = std::hypot(fv[0], fv[1]) / len;
@@ -691,7 +850,7 @@ void EulerSolver::compute_coefficients(FlowState& s) const {
       s.wall_cf[i] = tau_t / q;
       s.wall_yplus[i] = std::sqrt(w[0] * tau) * wall_distance_[i] / mu;
     }
-    s.wall_p[i] = (px * L0.nxj[i] + py * L0.nyj[i]) / grid_.fj_len[i];
+    s.wall_p[i] = (px * L0.nxj[i] + py * L0.nyj[i]) / g.fj_len[i];
   }
   Coefficients& k = s.coef;
   k.fx = fx / q;
@@ -742,6 +901,7 @@ SteadyResult EulerSolver::solve_steady(const SteadyOptions& opts, const Motion& 
   s.Nn = s.N;
   s.Nnm1 = s.N;
   s.dt_prev = 0.0;
+  s.delta_nm1 = m.delta;
   return result;
 }
 
@@ -758,7 +918,9 @@ StepResult EulerSolver::run_dual_time(FlowState& next, double dt, const Motion& 
   nut_ = next.N.data();
   next.motion = m;
   next.t = cur.t + dt;
-  set_motion(m);
+  next.delta_nm1 = cur.motion.delta;
+  const FlapStep step{dt, bdf2, cur.motion.delta, cur.delta_nm1};
+  set_motion(m, moved_flap_ ? &step : nullptr);
   circulation_ = cur.circulation;  // the next state is a function of the current one only
   restrict_history(next);
   const TimeTerm tt{dt, bdf2, next.Un.data(), next.Unm1.data(), next.Nn.data(), next.Nnm1.data()};
@@ -805,6 +967,7 @@ void copy_state(const State& from, State& to) {
   to.coef = from.coef;
   to.t = from.t;
   to.dt_prev = from.dt_prev;
+  to.delta_nm1 = from.delta_nm1;
   to.circulation = from.circulation;
 }
 }  // namespace
@@ -860,11 +1023,24 @@ double EulerSolver::max_deviation_from_freestream() const {
   return dev;
 }
 
+void EulerSolver::current_nodes(std::vector<double>& x, std::vector<double>& y) const {
+  x.resize(grid_.node_x.size());
+  y.resize(grid_.node_y.size());
+  if (moved_flap_) {
+    levels_[0]->deform->nodes(cur_->motion.delta, x.data(), y.data());
+  } else {
+    x = grid_.node_x;
+    y = grid_.node_y;
+  }
+}
+
 std::vector<SurfacePoint> EulerSolver::surface_cp() const {
   const double q = 0.5 * flow_.mach * flow_.mach, pinf = 1.0 / flow_.gamma;
+  std::vector<double> x, y;
+  current_nodes(x, y);
   std::vector<SurfacePoint> pts(grid_.ni);
   for (int i = 0; i < grid_.ni; ++i) {
-    pts[i] = {grid_.fj_x[i], grid_.fj_y[i], (cur_->wall_p[i] - pinf) / q};
+    pts[i] = {0.5 * (x[i] + x[i + 1]), 0.5 * (y[i] + y[i + 1]), (cur_->wall_p[i] - pinf) / q};
     if (viscous_) {
       pts[i].cf = cur_->wall_cf[i];
       pts[i].yplus = cur_->wall_yplus[i];
@@ -889,13 +1065,15 @@ void EulerSolver::write_vtk(const std::filesystem::path& path) const {
   const int ni = grid_.ni, nj = grid_.nj;
   const Motion& m = cur_->motion;
   const double c = std::cos(m.theta), s = std::sin(m.theta), xp = options_.x_pivot;
+  std::vector<double> nx, ny;
+  current_nodes(nx, ny);
   out << "# vtk DataFile Version 3.0\naeroblocks Euler solution t = " << cur_->t
       << "\nASCII\nDATASET STRUCTURED_GRID\nDIMENSIONS " << ni + 1 << ' ' << nj + 1 << " 1\nPOINTS "
       << (ni + 1) * (nj + 1) << " double\n";
   out.precision(10);
   for (int j = 0; j <= nj; ++j)
     for (int i = 0; i <= ni; ++i) {
-      const double xb = grid_.node_xi(i, j) - xp, yb = grid_.node_yi(i, j);
+      const double xb = nx[j * (ni + 1) + i] - xp, yb = ny[j * (ni + 1) + i];
       out << xp + c * xb + s * yb << ' ' << -m.h - s * xb + c * yb << " 0\n";
     }
   const double gm1 = flow_.gamma - 1.0, q = 0.5 * flow_.mach * flow_.mach;
@@ -1012,10 +1190,10 @@ void EulerSolver::make_viscous_geometry(Level& L) {
 
 void EulerSolver::compute_wall_distance() {
   // Exact distance to the polygonal wall (the j = 0 node line), in the body frame, where the
-  // rigidly moving grid is fixed.
-  const OGrid& g = grid_;
+  // rigidly moving grid is fixed (deformed with a moved-surface flap: recomputed with it).
+  const OGrid& g = levels_[0]->grid;
   const int ni = g.ni, n = g.num_cells();
-  wall_distance_.assign(n, 0.0);
+  wall_distance_.resize(n);
   const int row_tasks = (g.nj + kRowsPerTask - 1) / kRowsPerTask;
   pool_->run(row_tasks, [&](int task) {
     const int j0 = task * kRowsPerTask, j1 = std::min(g.nj, j0 + kRowsPerTask);

@@ -3,7 +3,11 @@
 // wall with flap transpiration; LU-SGS in pseudo time (local time steps) for steady states
 // and inside BDF2 dual time stepping for unsteady ones. The grid moves rigidly (pitch about
 // a pivot and plunge): normals rotate, areas stay constant and the grid velocity enters the
-// fluxes, so geometric conservation holds exactly.
+// fluxes, so geometric conservation holds exactly. The flap is either a transpiration
+// condition on the fixed wall (Euler's default) or a moved surface (the viscous models): the
+// grid deforms about the hinge (cfd/flap_deformation.h), the cells' areas change in time, and
+// the grid's normal speed on each face is its swept area over the step in the BDF2 form, so
+// the discrete geometric conservation law holds exactly on the deforming grid too.
 //
 // Non-dimensional: chord 1, free-stream density 1 and speed of sound 1 (p_inf = 1/gamma,
 // V_inf = M); time in chords per speed of sound. Velocities are inertial-frame components.
@@ -29,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "cfd/flap_deformation.h"
 #include "cfd/grid.h"
 #include "cfd/thread_pool.h"
 
@@ -60,6 +65,17 @@ struct FlowConditions {
 FlowModel parse_flow_model(const std::string& name);
 const char* flow_model_name(FlowModel model);
 
+// How the flap acts (docs/rans.md, "The flap as a moved surface").
+enum class FlapModel {
+  by_model,       // transpiration for euler, moved_surface for the viscous models
+  transpiration,  // the wall stays; its ghost state turns the flow to the deflected flap (Euler
+                  // only: under no-slip the flow at the wall has no speed to turn)
+  moved_surface,  // the grid deforms about the hinge and the wall is the deflected flap
+};
+// "transpiration" or "moved-surface"; throws std::invalid_argument naming the accepted values.
+FlapModel parse_flap_model(const std::string& name);
+const char* flap_model_name(FlapModel model);
+
 // Rigid motion of the grid and flap deflection at one instant (non-dimensional).
 struct Motion {
   double h = 0.0, hdot = 0.0;          // plunge (chords), positive down, and its rate
@@ -71,6 +87,13 @@ struct SolverOptions {
   double x_pivot = 0.25;   // body-frame pitch axis (chords)
   double x_moment = 0.25;  // C_M reference point (chords)
   double x_hinge = 0.75;   // flap hinge; faces aft of it are the flap
+  FlapModel flap = FlapModel::by_model;
+  // The moved surface's deformation (cfd/flap_deformation.h): the hinge fairing's half-width
+  // on the wall, and the distances from the wall within which the nodes turn with the flap
+  // and beyond which they stay (chords).
+  double flap_fairing = 0.02;
+  double flap_rigid_radius = 0.05;
+  double flap_decay_radius = 1.0;
   int threads = 0;         // 0: all cores
   int chunks = 8;          // strips of the implicit sweeps (fixes the result, not the threads)
   int order = 2;           // 1: first-order upwind, 2: MUSCL
@@ -151,7 +174,9 @@ class EulerSolver {
   EulerSolver(OGrid grid, const FlowConditions& flow, const SolverOptions& options = {});
   ~EulerSolver();
 
+  // The undeformed grid (with a moved-surface flap the solver's own deforms about the hinge).
   const OGrid& grid() const { return grid_; }
+  FlapModel flap_model() const { return moved_flap_ ? FlapModel::moved_surface : FlapModel::transpiration; }
   const FlowConditions& flow() const { return flow_; }
   const SolverOptions& options() const { return options_; }
   int num_cells() const { return grid_.num_cells(); }
@@ -222,6 +247,7 @@ class EulerSolver {
     Coefficients coef;
     double t = 0.0;
     double dt_prev = 0.0;  // the previous step's dt (0: history is steady)
+    double delta_nm1 = 0.0;  // the flap's deflection at the time level before `motion`'s
     double circulation = 0.0;  // far-field vortex strength of this state
   };
   // The physical-time term of the dual-time residual (dt <= 0: steady).
@@ -258,11 +284,34 @@ class EulerSolver {
     // the no-slip wall velocity per wall face.
     std::vector<double> pos, gw, G, geo_i, geo_j, mut, wall_fv, wall_ux, wall_uy;
     double cos_t = 1.0, sin_t = 0.0;  // the grid's rotation at the current motion
+    // Flap as a moved surface only: the deformation of this level's undeformed nodes, the
+    // deflection its metrics are for; in a physical step (moving_volumes) the nodes and cell
+    // areas at the two earlier time levels, the grid's normal speed from the deformation per
+    // face (swept areas, BDF2 form); the body-frame deformation velocity of each wall face.
+    std::unique_ptr<FlapDeformation> deform;
+    double geometry_delta = 0.0;
+    bool moving_volumes = false;
+    std::vector<double> xn, yn, xnm1, ynm1, area_n, area_nm1, vdef_i, vdef_j, wall_dvx, wall_dvy;
+  };
+  // The time levels a physical step's deforming grid moves through.
+  struct FlapStep {
+    double dt = 0.0;
+    bool bdf2 = true;
+    double delta_n = 0.0, delta_nm1 = 0.0;
   };
 
   void make_level(OGrid grid, int order);
-  void set_motion(const Motion& m);
+  // The grid at motion m: with a moved-surface flap its deformed metrics, and in a physical
+  // step (step non-null) the deformation's face speeds and earlier areas; then the rigid motion.
+  void set_motion(const Motion& m, const FlapStep* step = nullptr);
+  // Deforms level L to m.delta (metrics recomputed only if it changed, returned true) and sets
+  // its deformation velocities; throws std::invalid_argument if the deflection folds a cell.
+  bool update_flap_geometry(Level& L, const Motion& m, const FlapStep* step);
   void set_level_motion(Level& L, const Motion& m);
+  FlapDeformationSpec flap_spec() const;
+  // The body-frame nodes of the fine grid at the current state's deflection (surface and
+  // VTK output; the levels may hold the next state's geometry).
+  void current_nodes(std::vector<double>& x, std::vector<double>& y) const;
   void evaluate_fluxes(Level& L, const double* U);
   void make_viscous_geometry(Level& L);
   void viscous_fluxes(Level& L);
@@ -291,7 +340,7 @@ class EulerSolver {
   std::vector<std::unique_ptr<Level>> levels_;
   double circulation_ = 0.0;  // of the far-field vortex, from the last fine-level fluxes
   // Viscous models.
-  bool viscous_ = false, turbulent_ = false;
+  bool viscous_ = false, turbulent_ = false, moved_flap_ = false;
   double mu_inf_ = 0.0, nu_tilde_inf_ = 0.0;
   double* nut_ = nullptr;  // nu_tilde of the state being iterated (fine-level mu_t)
   std::vector<double> wall_distance_, nu_lam_, sa_coef_, sa_dN_, sa_diag_, sa_chunk_max_;

@@ -1,5 +1,5 @@
 # CFD solver tests: coarse cases in the default label, grid and time-step studies in `slow`.
-aeroblocks_add_test(cfd_tests grid_test.cc wall_grid_test.cc steady_test.cc unsteady_test.cc LIBS aeroblocks_cfd)
+aeroblocks_add_test(cfd_tests grid_test.cc wall_grid_test.cc steady_test.cc unsteady_test.cc flap_deformation_test.cc LIBS aeroblocks_cfd)
 aeroblocks_add_test(cfd_block_tests cfd_block_test.cc LIBS aeroblocks_cfd)
 aeroblocks_add_test(cfd_cli_tests cfd_cli_test.cc LIBS aeroblocks_editing)
 aeroblocks_add_test(cfd_validation_slow_tests validation_slow_test.cc LIBS aeroblocks_cfd LABELS slow)

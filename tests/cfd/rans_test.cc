@@ -119,9 +119,11 @@ void expect_same_bits(const Snapshot& a, const Snapshot& b) {
 }
 
 // A pitching, plunging, flapping step of a turbulent flow (all of the state moves).
-// Plunge and pitch (the viscous models refuse the flap, AFlapIsTheEulerModels... below).
+// Plunge, pitch and the flap (a moved surface: the grid deforms, so a restored step must
+// restore the deflection history too).
 Motion moving(double t) {
-  return {0.01 * std::sin(t), 0.01 * std::cos(t), 0.02 * std::sin(t), 0.02 * std::cos(t), 0.0, 0.0};
+  return {0.01 * std::sin(t), 0.01 * std::cos(t), 0.02 * std::sin(t), 0.02 * std::cos(t), 0.03 * std::sin(t),
+          0.03 * std::cos(t)};
 }
 
 TEST(RansSolver, ARestoredStepRepeatsBitForBitIncludingNuTilde) {
@@ -265,36 +267,44 @@ TEST(RansSolver, TmrNaca0012ZeroIncidenceDragOnACoarseGrid) {
 // condition had no steady effect (C_L 0.00001: the flow at the wall has no speed to turn) and
 // blowing the free stream's normal velocity gave 2.5 times the theory, so the viscous models
 // refuse a deflected or moving flap, naming it, instead of answering wrongly.
-TEST(RansSolver, AFlapIsTheEulerModelsAndRefusedOnTheViscousWall) {
-  const double mach = 0.3, delta = 2.0 * M_PI / 180.0, beta = std::sqrt(1.0 - mach * mach);
-  const double theta_h = std::acos(1.0 - 2.0 * 0.75);
-  const double thin_airfoil = 2.0 * (M_PI - theta_h + std::sin(theta_h)) * delta / beta;
+// The flap on the no-slip wall is a moved surface (by default for the viscous models): a 2 deg
+// flap at M 0.3 turns the flow as the inviscid flap does, less the boundary layer's
+// decambering (measured on 64 x 32: C_L 0.1414 with rans-sa at Re 6e6, 0.1495 with Euler's
+// moved surface, thin-airfoil theory 0.1400; C_H -0.00205 and -0.00185). Transpiration, which
+// had no steady effect there (C_L 0.00001), is refused.
+TEST(RansSolver, TheFlapIsAMovedSurfaceThatTurnsTheFlowOnTheViscousWall) {
+  const double mach = 0.3, delta = 2.0 * M_PI / 180.0;
   SolverOptions opt;
   opt.threads = 2;
   SteadyOptions so;
   so.max_iterations = 600;
   Motion m;
   m.delta = delta;
-  EulerSolver euler(naca0012(128, 64, 4e-6), {mach, 0.0, 1.4}, opt);
+  SolverOptions euler_opt = opt;
+  euler_opt.flap = FlapModel::moved_surface;
+  EulerSolver euler(naca0012(64, 32, 0.0), {mach, 0.0, 1.4}, euler_opt);
   euler.solve_steady(so, m);
-  EXPECT_NEAR(euler.coefficients().cl, thin_airfoil, 0.1 * thin_airfoil);  // measured 0.14655
-  EXPECT_LT(euler.coefficients().ch, 0.0);
   EulerSolver rans(naca0012(64, 32, 4e-6), viscous(FlowModel::rans_sa, mach, 0.0, 6e6), opt);
-  for (const auto& [d, dd] : {std::pair{delta, 0.0}, std::pair{0.0, 0.1}}) {
-    Motion flap;
-    flap.delta = d;
-    flap.deltadot = dd;
-    try {
-      rans.solve_steady(so, flap);
-      ADD_FAILURE() << "a flap on the viscous wall was accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("the flap cannot be deflected on a viscous wall"), std::string::npos)
-          << e.what();
-    }
+  EXPECT_EQ(rans.flap_model(), FlapModel::moved_surface);
+  rans.solve_steady(so, m);
+  const Coefficients& e = euler.coefficients();
+  const Coefficients& r = rans.coefficients();
+  EXPECT_GT(r.cl, 0.85 * e.cl) << r.cl << " against " << e.cl;
+  EXPECT_LT(r.cl, 1.0 * e.cl);
+  EXPECT_LT(r.ch, 0.0);
+  EXPECT_NEAR(r.ch, e.ch, 0.3 * std::abs(e.ch));
+  // The deflected wall is where the friction acts: the drag grows by little.
+  EulerSolver level(naca0012(64, 32, 4e-6), viscous(FlowModel::rans_sa, mach, 0.0, 6e6), opt);
+  level.solve_steady(so);
+  EXPECT_NEAR(r.cd, level.coefficients().cd, 0.1 * level.coefficients().cd);
+  opt.flap = FlapModel::transpiration;
+  try {
+    EulerSolver refused(naca0012(64, 32, 4e-6), viscous(FlowModel::rans_sa, mach, 0.0, 6e6), opt);
+    ADD_FAILURE() << "a transpiration flap on the viscous wall was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be a transpiration condition on a viscous wall"), std::string::npos)
+        << e.what();
   }
-  SteadyOptions two_cycles;  // the flap at rest is the wall itself: accepted
-  two_cycles.max_iterations = 2;
-  EXPECT_NO_THROW(rans.solve_steady(two_cycles, Motion{}));
 }
 
 // LM-Roe (Rieper 2011): a jump in normal velocity alone (same density and pressure) enters

@@ -79,25 +79,39 @@ TEST(EulerUnsteady, NextStateIsSeparateUntilCommitted) {
   EXPECT_EQ(ref.coefficients().cl, cl1);
 }
 
+// Also with the flap a moved surface, whose grid deforms every step (metrics, swept areas, the
+// viscous geometry and the wall distance recomputed in place).
 TEST(EulerUnsteady, DualTimeStepsDoNotAllocate) {
-  SolverOptions opt;
-  opt.threads = 2;  // the pool's dispatch is in the loop too
-  EulerSolver s(grid(64, 16), {0.7, 1.0, 1.4}, opt);
-  Motion m;
-  StepOptions step;
-  step.max_subiterations = 3;
-  s.advance(0.5, m, step);  // warm up
-  g_allocations = 0;
-  g_counting = true;
-  for (int n = 0; n < 3; ++n) {
-    m.theta = 0.01 * n;
-    m.thetadot = 0.01;
-    m.delta = 0.02;
-    s.advance_into_next(0.5, m, step);
-    s.commit_next();
-  }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  for (const bool moved : {false, true})
+    for (const bool laminar : {false, true}) {
+      if (laminar && !moved) continue;  // the viscous models take the moved surface only
+      SolverOptions opt;
+      opt.threads = 2;  // the pool's dispatch is in the loop too
+      opt.flap = moved ? FlapModel::moved_surface : FlapModel::transpiration;
+      FlowConditions flow{0.7, 1.0, 1.4};
+      if (laminar) {
+        flow.model = FlowModel::laminar;
+        flow.reynolds = 5000.0;
+        opt.flap = FlapModel::by_model;
+      }
+      EulerSolver s(grid(64, 16), flow, opt);
+      Motion m;
+      StepOptions step;
+      step.max_subiterations = 3;
+      s.advance(0.5, m, step);  // warm up
+      g_allocations = 0;
+      g_counting = true;
+      for (int n = 0; n < 3; ++n) {
+        m.theta = 0.01 * n;
+        m.thetadot = 0.01;
+        m.delta = 0.02 + 0.01 * n;
+        m.deltadot = 0.02;
+        s.advance_into_next(0.5, m, step);
+        s.commit_next();
+      }
+      g_counting = false;
+      EXPECT_EQ(g_allocations.load(), 0) << "moved " << moved << " laminar " << laminar;
+    }
 }
 
 // Held at a new pitch angle, the unsteady solution settles to the steady solution at that
