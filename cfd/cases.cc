@@ -63,7 +63,8 @@ double critical_cp(double mach, double gamma) {
 
 ContinuationResult solve_steady_continued(EulerSolver& solver, const SteadyOptions& opts, double alpha_deg,
                                           double max_step_deg,
-                                          const std::function<void(int, double, const SteadyResult&)>& after_step) {
+                                          const std::function<void(int, double, const SteadyResult&)>& after_step,
+                                          double delta_rad) {
   const double alpha0 = solver.flow().alpha_deg;
   ContinuationResult out;
   out.steps = static_cast<int>(std::ceil(std::abs(alpha_deg - alpha0) / max_step_deg - 1e-9));
@@ -71,6 +72,7 @@ ContinuationResult solve_steady_continued(EulerSolver& solver, const SteadyOptio
     const double a = out.steps ? alpha0 + (alpha_deg - alpha0) * k / out.steps : alpha0;
     Motion m;
     m.theta = (a - alpha0) * kPi / 180.0;
+    m.delta = delta_rad;
     out.last = solver.solve_steady(opts, m);
     out.cycles += out.last.iterations;
     if (after_step) after_step(k, a, out.last);

@@ -61,7 +61,8 @@ PitchCaseResult run_pitch_case(const OGrid& grid, FlowConditions flow, const Pit
 // converged from the one before (a start at high incidence can stall where the continued
 // solution stays attached, docs/rans.md). The coefficients are in wind axes, the surface in the
 // body frame, as for a free stream at alpha_deg. after_step(k, alpha, result) follows each
-// solve, k = 0 being the first, at the start incidence.
+// solve, k = 0 being the first, at the start incidence. The flap is held at delta_rad
+// (trailing edge down) throughout.
 inline constexpr double kContinuationStepDeg = 2.5;
 struct ContinuationResult {
   SteadyResult last;  // at alpha_deg
@@ -70,7 +71,7 @@ struct ContinuationResult {
 };
 ContinuationResult solve_steady_continued(
     EulerSolver& solver, const SteadyOptions& opts, double alpha_deg, double max_step_deg = kContinuationStepDeg,
-    const std::function<void(int, double, const SteadyResult&)>& after_step = {});
+    const std::function<void(int, double, const SteadyResult&)>& after_step = {}, double delta_rad = 0.0);
 
 // Upper- and lower-surface shock positions: where C_p rises through the sonic value C_p*
 // going aft (x/c > 0.1). Empty when there is none.

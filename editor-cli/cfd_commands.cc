@@ -43,6 +43,7 @@ struct CommonOptions {
   // Low-Mach accuracy (docs/rans.md, "What was wrong"): LM-Roe and unlimited MUSCL.
   bool low_mach_roe = false;
   bool no_limiter = false;
+  std::string flap;  // empty: by model (transpiration for euler, moved-surface for the viscous ones)
   CLI::Option *reynolds_opt = nullptr, *temperature_opt = nullptr, *yplus_opt = nullptr, *wall_spacing_opt = nullptr;
 };
 
@@ -74,6 +75,10 @@ void add_common(CLI::App* cmd, CommonOptions& o) {
                 "as every figure before it)");
   cmd->add_flag("--no-limiter", o.no_limiter,
                 "unlimited MUSCL on the fine grid, for flow without shocks (van Albada clips smooth extrema)");
+  cmd->add_option("--flap", o.flap,
+                  "the flap: transpiration (the wall stays, the flow is turned; euler only) or moved-surface (the grid "
+                  "deforms about the hinge at x/c 0.75); default transpiration for euler, moved-surface for the viscous "
+                  "models");
   cmd->add_option("--clustering", o.clustering,
                   "tangential clustering a in (-1, 1): wall spacing at both edges (and across the wake) times 1 - a")
       ->capture_default_str();
@@ -215,6 +220,17 @@ cfd::SolverOptions solver_options(const CommonOptions& o) {
   s.multigrid_levels = o.multigrid;
   s.low_mach_roe = o.low_mach_roe;
   s.limiter = !o.no_limiter;
+  if (!o.flap.empty()) {
+    try {
+      s.flap = cfd::parse_flap_model(o.flap);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(ErrorLocation{"", "", "--flap"}, e.what());
+    }
+    if (s.flap == cfd::FlapModel::transpiration && flow_model(o) != cfd::FlowModel::euler)
+      throw InputError(ErrorLocation{"", "", "--flap"},
+                       "transpiration has no steady effect on the viscous wall of --model " + o.model +
+                           " (docs/rans.md); expected moved-surface, or no --flap");
+  }
   return s;
 }
 
@@ -279,10 +295,14 @@ plot::Figure pitch_figure(const std::vector<cfd::PitchSample>& samples, const cf
   return f;
 }
 
-void run_steady(const CommonOptions& o, double alpha, std::optional<double> alpha_from, double x_moment,
-                int iterations, double drop, const std::string& cp_file, const std::string& vtk_file, bool no_plot) {
+void run_steady(const CommonOptions& o, double alpha, std::optional<double> alpha_from, double delta_deg,
+                double x_moment, int iterations, double drop, const std::string& cp_file, const std::string& vtk_file,
+                bool no_plot) {
   check_flow(o);
   check_viscous(o);
+  if (!(std::abs(delta_deg) <= 30.0))
+    throw InputError(ErrorLocation{"", "", "--delta"},
+                     "expected a flap deflection in deg, trailing edge down, within +/-30, got " + significant(delta_deg, 6));
   if (alpha_from && !std::isfinite(*alpha_from))
     throw InputError(ErrorLocation{"", "", "--alpha-from"},
                      "expected the angle of attack (deg) to start the continuation from, finite, got " +
@@ -323,7 +343,10 @@ void run_steady(const CommonOptions& o, double alpha, std::optional<double> alph
                                         if (progress) std::fprintf(stderr, "\r%60s\r", "");
                                         std::fprintf(stderr, "continuation: alpha %g deg, C_L %.5f, %d cycles, drop %.2e\n",
                                                      a, solver.coefficients().cl, step.iterations, step.residual_drop);
-                                      });
+                                      },
+                                      delta_deg * M_PI / 180.0);
+  } catch (const std::invalid_argument& e) {  // a deflection that folds the deformed grid
+    throw InputError(ErrorLocation{"", "", "--delta"}, e.what());
   } catch (const std::runtime_error& e) {
     throw RunError(e.what());
   }
@@ -341,6 +364,9 @@ void run_steady(const CommonOptions& o, double alpha, std::optional<double> alph
   std::printf("C_L         %.5f\n", c.cl);
   std::printf("C_D         %.5f (pressure %.5f, friction %.5f)\n", c.cd, c.cd_pressure, c.cd_friction);
   std::printf("C_M         %.5f (about x/c = %g, nose up)\n", c.cm, x_moment);
+  if (delta_deg != 0.0)
+    std::printf("flap        %g deg (trailing edge down, %s), C_H %.5f (about x/c = %g, / q c^2)\n", delta_deg,
+                cfd::flap_model_name(solver.flap_model()), c.ch, so.x_hinge);
   std::printf("cells       %d\n", solver.num_cells());
   std::printf("iterations  %d\n", run.cycles);
   if (run.last.peak_drop < 0.99 * run.last.residual_drop)  // it rose above the first cycle's: say both
@@ -356,7 +382,11 @@ void run_steady(const CommonOptions& o, double alpha, std::optional<double> alph
   // Results come out as a CSV and a plot: the surface C_p (default out/cfd_steady_<case>_cp.csv) and
   // -C_p against x/c beside it, upper and lower surfaces.
   const std::string cp_path =
-      cp_file.empty() ? "out/cfd_steady_" + case_stem(o, "_a" + significant(alpha, 6)) + "_cp.csv" : cp_file;
+      cp_file.empty() ? "out/cfd_steady_" +
+                            case_stem(o, "_a" + significant(alpha, 6) +
+                                             (delta_deg != 0.0 ? "_d" + significant(delta_deg, 6) : std::string())) +
+                            "_cp.csv"
+                      : cp_file;
   try {
     const auto parent = std::filesystem::path(cp_path).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent);
@@ -472,6 +502,10 @@ void add_cfd_commands(CLI::App& app) {
       "--alpha-from", *alpha_from,
       "continuation: converge at this angle of attack (deg) first, then step to --alpha by at most 2.5 deg, each "
       "step converged (a start at high incidence can stall where the continued solution stays attached, docs/rans.md)");
+  auto delta = std::make_shared<double>(0.0);
+  steady->add_option("--delta", *delta,
+                     "flap deflection (deg, trailing edge down; hinge at x/c 0.75), held steady (see --flap)")
+      ->capture_default_str();
   steady->add_option("--moment-axis", *x_moment, "C_M reference point, x/c")->capture_default_str();
   steady->add_option("--iterations", *iterations, "maximum multigrid cycles")->capture_default_str();
   steady->add_option("--drop", *drop, "residual drop to converge to")->capture_default_str();
@@ -481,7 +515,7 @@ void add_cfd_commands(CLI::App& app) {
   steady->add_flag("--no-plot", *steady_no_plot, "write the C_p CSV only");
   steady->callback([=] {
     const std::optional<double> from = alpha_from_opt->count() ? std::optional<double>(*alpha_from) : std::nullopt;
-    run_steady(*common_steady, *alpha, from, *x_moment, *iterations, *drop, *cp, *vtk, *steady_no_plot);
+    run_steady(*common_steady, *alpha, from, *delta, *x_moment, *iterations, *drop, *cp, *vtk, *steady_no_plot);
   });
 
   auto common_pitch = std::make_shared<CommonOptions>();

@@ -21,8 +21,9 @@ BlockSchema CfdEuler2d::schema() {
       "Navier-Stokes equations with the Spalart-Allmaras model at the chord Reynolds number "
       "`reynolds`, on a wall-resolved grid whose first cell is sized for `yplus` (default 1) by "
       "the flat-plate skin friction (docs/cfd.md, \"Viscous flow: grids and options\"). The grid pitches (theta, nose up) about the pitch "
-      "axis and plunges (h, positive down) rigidly; the flap (delta, trailing edge down) acts by "
-      "transpiration aft of the hinge. Flight condition: airspeed V, density rho, Mach number "
+      "axis and plunges (h, positive down) rigidly; the flap (delta, trailing edge down) aft of the "
+      "hinge is a transpiration condition (Euler's default) or a moved surface, the grid deformed "
+      "about the hinge (the viscous models' only flap; parameter flap). Flight condition: airspeed V, density rho, Mach number "
       "(so the speed of sound is V/Mach), gamma. Each hit outputs the forces of the current flow "
       "state: Q = {Q_h = -L, Q_theta = M about the pitch axis} = q_dyn S {-C_L, c C_M}, the "
       "hinge moment q_dyn S c C_H (trailing edge down positive), C_L, C_M; then advances the "
@@ -74,6 +75,10 @@ BlockSchema CfdEuler2d::schema() {
           with_default(false),
       boolean_param("limiter", "van Albada-limited MUSCL on the fine grid (false: unlimited, for flow without shocks)") |
           with_default(true),
+      string_param("flap",
+                   "the flap: transpiration (the wall stays, the flow is turned; euler only) or moved-surface (the grid "
+                   "deforms about the hinge); default transpiration for euler, moved-surface for the viscous models") |
+          with_default(nullptr),
       string_param("model", "flow model: euler (inviscid), rans-sa (Spalart-Allmaras RANS) or laminar (Navier-Stokes); the viscous ones need reynolds") |
           with_default("euler"),
       number_param("reynolds",
@@ -245,6 +250,16 @@ void CfdEuler2d::read_flow_model(const Params& p) {
   }
   grid_spec_.yplus = yplus ? p.number("yplus") : (viscous && grid_spec_.wall_spacing == 0.0 ? 1.0 : 0.0);
   if (grid_spec_.yplus > 0.0) grid_spec_.reynolds = p.number("reynolds");
+  if (p.given("flap")) {
+    try {
+      solver_options_.flap = cfd::parse_flap_model(p.string("flap"));
+    } catch (const std::invalid_argument& e) {
+      p.fail("flap", e.what());
+    }
+    if (viscous && solver_options_.flap == cfd::FlapModel::transpiration)
+      p.fail("flap", std::string("transpiration has no steady effect on the viscous wall of model ") +
+                         cfd::flow_model_name(flow_.model) + " (docs/rans.md); expected moved-surface or no flap parameter");
+  }
 }
 
 void CfdEuler2d::initialize() {

@@ -199,6 +199,43 @@ TEST(CfdEuler2dBlock, ViscousParametersReachTheFlowConditionsAndTheGrid) {
   EXPECT_FALSE(dynamic_cast<const blocks::CfdEuler2d&>(*lm).solver_options().limiter);
 }
 
+// The flap parameter (docs/rans.md, "The flap as a moved surface"): by model when absent
+// (transpiration for euler, moved surface for rans-sa), either for euler, and transpiration on a
+// viscous wall refused naming the field.
+TEST(CfdEuler2dBlock, TheFlapParameterChoosesTheFlapAndRefusesTranspirationOnAViscousWall) {
+  ParamEnvironment env;
+  env.data_dirs = {builtin_data_dir()};
+  auto flap_of = [&](const nlohmann::json& p) {
+    auto b = instantiate_block("aero.cfd_euler2d", p, env, "cfd");
+    return dynamic_cast<const blocks::CfdEuler2d&>(*b).solver_options().flap;
+  };
+  auto p = coarse_params();
+  EXPECT_EQ(flap_of(p), cfd::FlapModel::by_model);
+  p["flap"] = "moved-surface";
+  EXPECT_EQ(flap_of(p), cfd::FlapModel::moved_surface);
+  p["flap"] = "transpiration";
+  EXPECT_EQ(flap_of(p), cfd::FlapModel::transpiration);
+  p["model"] = "rans-sa";
+  p["reynolds"] = 5.0e6;
+  p["nj"] = 96;
+  try {
+    flap_of(p);
+    ADD_FAILURE() << "transpiration accepted on the viscous wall";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "flap");
+    EXPECT_NE(std::string(e.what()).find("moved-surface"), std::string::npos) << e.what();
+  }
+  p["flap"] = "hinged";
+  try {
+    flap_of(p);
+    ADD_FAILURE() << "an unknown flap accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "flap");
+  }
+  p.erase("flap");
+  EXPECT_EQ(flap_of(p), cfd::FlapModel::by_model);
+}
+
 // Euler on a wall-resolved grid (for Euler-RANS comparisons): the block runs, its drag is all
 // pressure drag and it has no y+.
 TEST(CfdEuler2dBlock, EulerOnAWallResolvedGridHasNoFriction) {

@@ -169,6 +169,38 @@ TEST(CfdCommands, LowMachOptionsReachTheSolver) {
   EXPECT_GT(std::abs(value_after(with, "C_L") - value_after(plain, "C_L")), 1e-4);
 }
 
+// cfd steady --delta with --flap: the command's C_L and C_H are the library's with the same
+// flap, and the moved surface's hinge moment is not transpiration's (twice it on NACA 0012).
+TEST(CfdCommands, TheFlapDeflectionAndModelReachTheSolver) {
+  const std::vector<std::string> base = {"cfd", "steady", "--mach", "0.3", "--alpha", "0", "--grid", "64x16",
+                                         "--iterations", "300", "--no-plot", "--threads", "1", "--delta", "2"};
+  auto moved_args = base;
+  moved_args.insert(moved_args.end(), {"--flap", "moved-surface"});
+  const std::string blown = run(base), moved = run(moved_args);
+  auto hinge_moment = [](const std::string& out) {
+    const auto pos = out.find("C_H ");
+    return pos == std::string::npos ? NAN : std::stod(out.substr(pos + 4));
+  };
+  cfd::GridSpec spec;
+  spec.ni = 64;
+  spec.nj = 16;
+  cfd::SolverOptions so;
+  so.threads = 1;
+  so.flap = cfd::FlapModel::moved_surface;
+  cfd::EulerSolver ref(cfd::make_ogrid(cfd::Airfoil::naca4("naca0012"), spec), {0.3, 0.0, 1.4}, so);
+  cfd::SteadyOptions steady;
+  steady.max_iterations = 300;
+  cfd::Motion m;
+  m.delta = 2.0 * M_PI / 180.0;
+  ref.solve_steady(steady, m);
+  EXPECT_EQ(cfd_number(value_after(moved, "C_L")), cfd_number(ref.coefficients().cl));
+  EXPECT_EQ(cfd_number(hinge_moment(moved)), cfd_number(ref.coefficients().ch));
+  EXPECT_NE(moved.find("moved-surface"), std::string::npos) << moved;
+  EXPECT_NE(blown.find("transpiration"), std::string::npos) << blown;
+  EXPECT_GT(value_after(blown, "C_L"), 0.1);  // the deflection reached the transpiration flap too
+  EXPECT_GT(std::abs(hinge_moment(moved) - hinge_moment(blown)), 3e-4) << moved << blown;
+}
+
 // From the free stream past a flat plate the first residual is tiny (only the wall's no-slip
 // violates it) and the residual grows from it: the command says the drop from its peak as well.
 TEST(CfdCommands, ResidualDropIsAlsoGivenFromItsPeak) {
@@ -216,6 +248,9 @@ TEST(CfdCommands, ViscousOptionErrorsNameTheOption) {
   expect({"--model", "turbulent"}, "--model", "expected euler, rans-sa or laminar");
   expect({"--clustering", "1"}, "--clustering", "in (-1, 1)");
   expect({"--alpha-from", "nan"}, "--alpha-from", "finite");
+  expect({"--flap", "hinged"}, "--flap", "expected transpiration or moved-surface");
+  expect({"--model", "rans-sa", "--reynolds", "6e6", "--flap", "transpiration"}, "--flap", "no steady effect");
+  expect({"--delta", "45"}, "--delta", "within +/-30");
   // A grid that cannot reach the y+ (1 at Re 6e6, the default y+ of rans-sa) with nj 16:
   // named, with the cells it needs and the other way out.
   expect({"--model", "rans-sa", "--reynolds", "6e6"}, "--grid", "give --grid 64x");
