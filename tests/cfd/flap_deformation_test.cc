@@ -254,5 +254,49 @@ TEST(MovedSurfaceFlap, SteadyLiftAndHingeMomentAreThinAirfoilTheoryOnAThinSectio
   EXPECT_NEAR(moved.cl, blown.cl, 0.04 * blown.cl);
 }
 
+// The flap oscillating by 1 deg at k = omega c / (2 V) = 0.1 on the thin section: the two flap
+// models give the same first harmonic of the lift (measured on 96 x 32, 32 steps a cycle:
+// C_L / delta 3.3475 at -10.62 deg moved, 3.3031 at -10.55 deg transpiration; the moved
+// surface's own time-step error: 3.3532 and 3.3539 at 64 and 128 steps, docs/rans.md).
+struct Harmonic {
+  double amplitude = 0.0, phase_deg = 0.0;
+};
+Harmonic oscillating_flap_lift(FlapModel flap, int steps_per_cycle) {
+  SolverOptions opt;
+  opt.threads = 2;
+  opt.flap = flap;
+  const double mach = 0.3;
+  EulerSolver s(section("naca0004", 96, 32), {mach, 0.0, 1.4}, opt);
+  SteadyOptions so;
+  so.max_iterations = 400;
+  s.solve_steady(so);
+  const double amp = 1.0 * kDeg, omega = 2.0 * 0.1 * mach, dt = 2.0 * M_PI / omega / steps_per_cycle;
+  StepOptions st;
+  st.max_subiterations = 40;
+  st.subiteration_drop = 1e-3;
+  double a = 0.0, b = 0.0;
+  for (int n = 1; n <= 3 * steps_per_cycle; ++n) {
+    const double t = n * dt;
+    Motion m;
+    m.delta = amp * std::sin(omega * t);
+    m.deltadot = amp * omega * std::cos(omega * t);
+    s.advance(dt, m, st);
+    if (n > 2 * steps_per_cycle) {  // the third cycle's first harmonic
+      a += 2.0 / steps_per_cycle * s.coefficients().cl * std::sin(omega * t);
+      b += 2.0 / steps_per_cycle * s.coefficients().cl * std::cos(omega * t);
+    }
+  }
+  return {std::hypot(a, b) / amp, std::atan2(b, a) / kDeg};
+}
+
+TEST(MovedSurfaceFlap, AnOscillatingFlapLiftsAsTranspirationDoesOnAThinSection) {
+  const Harmonic moved = oscillating_flap_lift(FlapModel::moved_surface, 32);
+  const Harmonic blown = oscillating_flap_lift(FlapModel::transpiration, 32);
+  EXPECT_NEAR(moved.amplitude, blown.amplitude, 0.03 * blown.amplitude);
+  EXPECT_NEAR(moved.phase_deg, blown.phase_deg, 0.5);
+  EXPECT_LT(moved.phase_deg, -5.0);  // the wake's lag (Theodorsen's C(0.1) lags by 11.7 deg)
+  EXPECT_GT(moved.phase_deg, -20.0);
+}
+
 }  // namespace
 }  // namespace aeroblocks::cfd
