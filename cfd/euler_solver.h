@@ -1,6 +1,6 @@
 // 2-D compressible Euler solver: cell-centred finite volume on the O-grid, Roe flux with
 // MUSCL (van Albada) reconstruction of primitive variables, characteristic far field, slip
-// wall with flap transpiration; LU-SGS in pseudo time (local time steps) for steady states
+// wall with the flap by transpiration or as a moved surface; LU-SGS in pseudo time (local time steps) for steady states
 // and inside BDF2 dual time stepping for unsteady ones. The grid moves rigidly (pitch about
 // a pivot and plunge): normals rotate, areas stay constant and the grid velocity enters the
 // fluxes, so geometric conservation holds exactly. The flap is either a transpiration
@@ -18,7 +18,7 @@
 //
 // Viscous models (FlowConditions::model laminar or rans_sa, docs/rans.md): Navier-Stokes
 // fluxes with Sutherland viscosity (cfd/viscous.h), an adiabatic no-slip wall moving with the
-// grid (the flap's transpiration as its normal velocity), and for rans_sa the Spalart-Allmaras
+// grid (the flap a moved surface, the only flap they take), and for rans_sa the Spalart-Allmaras
 // model (cfd/spalart_allmaras.h) loosely coupled: one scalar LU-SGS sweep per mean-flow
 // iteration, mu_t frozen on the coarse multigrid levels. The Euler path is unchanged.
 //

@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
+#include <cmath>
 #include <memory>
 
 #include "cfd/euler_solver.h"
@@ -103,6 +104,24 @@ void BM_RansMultigridCycle(benchmark::State& state) {
   state.counters["bytes_per_cell"] = bytes;
 }
 BENCHMARK(BM_RansMultigridCycle)->Args({160, 64})->Unit(benchmark::kMillisecond);
+
+// One RANS physical step of one multigrid cycle (4 levels), the flap (a moved surface) held
+// (range 0) or moving (range 1): the difference is what the deforming grid costs per step
+// (nodes, metrics and viscous geometry on every level, swept areas, the wall distance).
+void BM_RansStepFlapMoving(benchmark::State& state) {
+  double bytes = 0.0;
+  auto s = make_rans_solver(160, 64, 4, &bytes);
+  StepOptions st;
+  st.max_subiterations = 1;
+  int n = 0;
+  for (auto _ : state) {
+    Motion m;
+    if (state.range(0)) m.delta = 0.02 * std::sin(0.3 * ++n);
+    benchmark::DoNotOptimize(s->advance(0.05, m, st));
+  }
+  report(state, s->num_cells());
+}
+BENCHMARK(BM_RansStepFlapMoving)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The Euler heap per cell, for comparison.
 void BM_EulerMemory(benchmark::State& state) {

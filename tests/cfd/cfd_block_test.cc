@@ -295,10 +295,9 @@ TEST(CfdEuler2dBlock, ViscousParameterErrorsNameTheField) {
 
 // The RANS diagram of BACT compiles with its viscous parameters (validate constructs the blocks
 // without initializing them), and its aero block carries the wind tunnel's Reynolds number on a
-// grid that reaches y+ 1. (There is no closed-loop RANS diagram: the viscous models refuse the
-// flap, docs/rans.md.)
+// grid that reaches y+ 1; the closed loop flies the moved-surface flap.
 TEST(CfdEuler2dBlock, BactRansDiagramsCompileWithTheTunnelReynoldsNumber) {
-  for (const std::string name : {"bact_rans_open_loop.json"}) {
+  for (const std::string name : {"bact_rans_open_loop.json", "bact_rans_analog_pi.json"}) {
     const std::string path = testing::source_dir() + "/diagrams/" + name;
     const auto o = testing::run_aeroblocks("validate " + path);
     EXPECT_EQ(o.code, 0) << name << ": " << o.err;
@@ -317,6 +316,11 @@ TEST(CfdEuler2dBlock, BactRansDiagramsCompileWithTheTunnelReynoldsNumber) {
     // = 5.044e6 (docs/cfd.md).
     EXPECT_NEAR(cfd.flow_conditions().reynolds, 2.0 * 6846.84 * 0.4053 / (108.57 * 1.0134e-5), 0.01e6) << name;
     EXPECT_EQ(cfd.grid_spec().yplus, 1.0) << name;
+    EXPECT_EQ(cfd::EulerSolver(cfd::make_ogrid(cfd::Airfoil::naca4("naca0012"), cfd.grid_spec()), cfd.flow_conditions(),
+                               cfd.solver_options())
+                  .flap_model(),
+              cfd::FlapModel::moved_surface)
+        << name;
     EXPECT_LE(cfd::wall_normal_layout(cfd::Airfoil::naca4("naca0012"), cfd.grid_spec()).ratio, 1.3) << name;
   }
 }
