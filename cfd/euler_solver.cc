@@ -15,7 +15,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kRowsPerTask = 4;
-constexpr int kFaceGeo = 6;  // per-face viscous geometry: t (2), 1 / d, normal distance, offset (2)
+constexpr int kFaceGeo = 6;
+constexpr int kWallGroup = 8;  // wall segments per bounding box of the wall-distance search  // per-face viscous geometry: t (2), 1 / d, normal distance, offset (2)
 
 inline Prim load(const double* w) { return {w[0], w[1], w[2], w[3]}; }
 inline void store(double* w, const Prim& p) {
@@ -1191,23 +1192,49 @@ void EulerSolver::make_viscous_geometry(Level& L) {
 void EulerSolver::compute_wall_distance() {
   // Exact distance to the polygonal wall (the j = 0 node line), in the body frame, where the
   // rigidly moving grid is fixed (deformed with a moved-surface flap: recomputed with it).
+  // The wall's segments are searched in groups of kWallGroup behind bounding boxes: a group
+  // whose box is farther than the nearest segment found so far cannot hold the nearest, so the
+  // minimum (and every bit of it) is the full search's at a fraction of its cost.
   const OGrid& g = levels_[0]->grid;
   const int ni = g.ni, n = g.num_cells();
   wall_distance_.resize(n);
+  const int groups = (ni + kWallGroup - 1) / kWallGroup;
+  wall_boxes_.resize(4 * groups);
+  for (int q = 0; q < groups; ++q) {
+    double* box = &wall_boxes_[4 * q];  // x min, x max, y min, y max
+    box[0] = box[2] = 1e300;
+    box[1] = box[3] = -1e300;
+    for (int k = q * kWallGroup; k <= std::min(ni, (q + 1) * kWallGroup); ++k) {
+      box[0] = std::min(box[0], g.node_xi(k, 0)), box[1] = std::max(box[1], g.node_xi(k, 0));
+      box[2] = std::min(box[2], g.node_yi(k, 0)), box[3] = std::max(box[3], g.node_yi(k, 0));
+    }
+  }
+  auto group_min = [&](int q, double px, double py, double best) {
+    for (int k = q * kWallGroup; k < std::min(ni, (q + 1) * kWallGroup); ++k) {
+      const double ax = g.node_xi(k, 0), ay = g.node_yi(k, 0);
+      const double bx = g.node_xi(k + 1, 0) - ax, by = g.node_yi(k + 1, 0) - ay;
+      const double t = std::clamp(((px - ax) * bx + (py - ay) * by) / (bx * bx + by * by), 0.0, 1.0);
+      const double dx = px - ax - t * bx, dy = py - ay - t * by;
+      best = std::min(best, dx * dx + dy * dy);
+    }
+    return best;
+  };
+  auto box_bound = [&](int q, double px, double py) {  // squared distance to the box
+    const double* box = &wall_boxes_[4 * q];
+    const double dx = std::max({box[0] - px, 0.0, px - box[1]}), dy = std::max({box[2] - py, 0.0, py - box[3]});
+    return dx * dx + dy * dy;
+  };
   const int row_tasks = (g.nj + kRowsPerTask - 1) / kRowsPerTask;
   pool_->run(row_tasks, [&](int task) {
     const int j0 = task * kRowsPerTask, j1 = std::min(g.nj, j0 + kRowsPerTask);
     for (int j = j0; j < j1; ++j)
       for (int i = 0; i < ni; ++i) {
         const double px = g.cell_x[j * ni + i], py = g.cell_y[j * ni + i];
-        double best = 1e300;
-        for (int k = 0; k < ni; ++k) {
-          const double ax = g.node_xi(k, 0), ay = g.node_yi(k, 0);
-          const double bx = g.node_xi(k + 1, 0) - ax, by = g.node_yi(k + 1, 0) - ay;
-          const double t = std::clamp(((px - ax) * bx + (py - ay) * by) / (bx * bx + by * by), 0.0, 1.0);
-          const double dx = px - ax - t * bx, dy = py - ay - t * by;
-          best = std::min(best, dx * dx + dy * dy);
-        }
+        // The column's own wall face is nearly always nearest: its group first.
+        const int first = i / kWallGroup;
+        double best = group_min(first, px, py, 1e300);
+        for (int q = 0; q < groups; ++q)
+          if (q != first && box_bound(q, px, py) < best) best = group_min(q, px, py, best);
         wall_distance_[j * ni + i] = std::sqrt(best);
       }
   });

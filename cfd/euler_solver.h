@@ -343,7 +343,7 @@ class EulerSolver {
   bool viscous_ = false, turbulent_ = false, moved_flap_ = false;
   double mu_inf_ = 0.0, nu_tilde_inf_ = 0.0;
   double* nut_ = nullptr;  // nu_tilde of the state being iterated (fine-level mu_t)
-  std::vector<double> wall_distance_, nu_lam_, sa_coef_, sa_dN_, sa_diag_, sa_chunk_max_;
+  std::vector<double> wall_distance_, wall_boxes_, nu_lam_, sa_coef_, sa_dN_, sa_diag_, sa_chunk_max_;
   double sa_worst_ = 0.0;  // max |nu_tilde| / nu_inf after the last turbulence iteration
 };
 
