@@ -199,6 +199,43 @@ TEST(CfdEuler2dBlock, ViscousParametersReachTheFlowConditionsAndTheGrid) {
   EXPECT_FALSE(dynamic_cast<const blocks::CfdEuler2d&>(*lm).solver_options().limiter);
 }
 
+// The flap parameter (docs/rans.md, "The flap as a moved surface"): by model when absent
+// (transpiration for euler, moved surface for rans-sa), either for euler, and transpiration on a
+// viscous wall refused naming the field.
+TEST(CfdEuler2dBlock, TheFlapParameterChoosesTheFlapAndRefusesTranspirationOnAViscousWall) {
+  ParamEnvironment env;
+  env.data_dirs = {builtin_data_dir()};
+  auto flap_of = [&](const nlohmann::json& p) {
+    auto b = instantiate_block("aero.cfd_euler2d", p, env, "cfd");
+    return dynamic_cast<const blocks::CfdEuler2d&>(*b).solver_options().flap;
+  };
+  auto p = coarse_params();
+  EXPECT_EQ(flap_of(p), cfd::FlapModel::by_model);
+  p["flap"] = "moved-surface";
+  EXPECT_EQ(flap_of(p), cfd::FlapModel::moved_surface);
+  p["flap"] = "transpiration";
+  EXPECT_EQ(flap_of(p), cfd::FlapModel::transpiration);
+  p["model"] = "rans-sa";
+  p["reynolds"] = 5.0e6;
+  p["nj"] = 96;
+  try {
+    flap_of(p);
+    ADD_FAILURE() << "transpiration accepted on the viscous wall";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "flap");
+    EXPECT_NE(std::string(e.what()).find("moved-surface"), std::string::npos) << e.what();
+  }
+  p["flap"] = "hinged";
+  try {
+    flap_of(p);
+    ADD_FAILURE() << "an unknown flap accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "flap");
+  }
+  p.erase("flap");
+  EXPECT_EQ(flap_of(p), cfd::FlapModel::by_model);
+}
+
 // Euler on a wall-resolved grid (for Euler-RANS comparisons): the block runs, its drag is all
 // pressure drag and it has no y+.
 TEST(CfdEuler2dBlock, EulerOnAWallResolvedGridHasNoFriction) {
@@ -258,10 +295,9 @@ TEST(CfdEuler2dBlock, ViscousParameterErrorsNameTheField) {
 
 // The RANS diagram of BACT compiles with its viscous parameters (validate constructs the blocks
 // without initializing them), and its aero block carries the wind tunnel's Reynolds number on a
-// grid that reaches y+ 1. (There is no closed-loop RANS diagram: the viscous models refuse the
-// flap, docs/rans.md.)
+// grid that reaches y+ 1; the closed loop flies the moved-surface flap.
 TEST(CfdEuler2dBlock, BactRansDiagramsCompileWithTheTunnelReynoldsNumber) {
-  for (const std::string name : {"bact_rans_open_loop.json"}) {
+  for (const std::string name : {"bact_rans_open_loop.json", "bact_rans_analog_pi.json"}) {
     const std::string path = testing::source_dir() + "/diagrams/" + name;
     const auto o = testing::run_aeroblocks("validate " + path);
     EXPECT_EQ(o.code, 0) << name << ": " << o.err;
@@ -280,6 +316,11 @@ TEST(CfdEuler2dBlock, BactRansDiagramsCompileWithTheTunnelReynoldsNumber) {
     // = 5.044e6 (docs/cfd.md).
     EXPECT_NEAR(cfd.flow_conditions().reynolds, 2.0 * 6846.84 * 0.4053 / (108.57 * 1.0134e-5), 0.01e6) << name;
     EXPECT_EQ(cfd.grid_spec().yplus, 1.0) << name;
+    EXPECT_EQ(cfd::EulerSolver(cfd::make_ogrid(cfd::Airfoil::naca4("naca0012"), cfd.grid_spec()), cfd.flow_conditions(),
+                               cfd.solver_options())
+                  .flap_model(),
+              cfd::FlapModel::moved_surface)
+        << name;
     EXPECT_LE(cfd::wall_normal_layout(cfd::Airfoil::naca4("naca0012"), cfd.grid_spec()).ratio, 1.3) << name;
   }
 }
