@@ -76,7 +76,9 @@ TEST(CfdCommands, SteadyPrintsCoefficientsAndWritesCp) {
   // Results come out as a CSV and a plot: -C_p against x/c beside the CSV.
   const auto png = std::filesystem::path(cp).replace_extension(".png");
   EXPECT_EQ(std::filesystem::exists(png), plot::available());
-  if (plot::available()) EXPECT_NE(out.find("wrote " + png.string()), std::string::npos) << out;
+  if (plot::available()) {
+    EXPECT_NE(out.find("wrote " + png.string()), std::string::npos) << out;
+  }
   std::filesystem::remove(png);
   std::filesystem::remove(cp);
   std::filesystem::remove(vtk);

@@ -75,8 +75,9 @@ TEST(FlapDeformation, TheFlapTurnsRigidlyAboutTheHingeAndTheRestStays) {
         EXPECT_EQ(n.x[k], g.node_x[k]);
         EXPECT_EQ(n.y[k], g.node_y[k]);
       }
-      if (d0 < spec.rigid_radius && g.node_x[i] > spec.x_hinge + spec.fairing + 0.5 * d0)
+      if (d0 < spec.rigid_radius && g.node_x[i] > spec.x_hinge + spec.fairing + 0.5 * d0) {
         EXPECT_NEAR(d.weight(i, j), 1.0, 1e-15);
+      }
     }
 }
 
