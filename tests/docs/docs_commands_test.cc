@@ -260,7 +260,8 @@ INSTANTIATE_TEST_SUITE_P(Pages, DocsCommands,
                          ::testing::Values("README.md", "docs/analysis.md", "docs/aeroservo.md", "docs/blocks.md",
                                            "docs/cfd.md", "docs/compare.md", "docs/performance.md",
                                            "docs/semantics.md", "docs/python.md", "docs/bact_model.md",
-                                           "docs/editor.md", "docs/cosim.md", "docs/superblocks.md", "docs/fmi.md"),
+                                           "docs/editor.md", "docs/cosim.md", "docs/superblocks.md", "docs/fmi.md",
+                                           "docs/rans.md"),
                          [](const auto& info) {
                            std::string name = fs::path(info.param).stem().string();
                            std::replace(name.begin(), name.end(), '.', '_');
