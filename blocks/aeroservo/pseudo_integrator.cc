@@ -138,7 +138,7 @@ void PseudoIntegrator::on_input_widths(std::span<const int> widths) {
     set_output_width(0, channels_);
     set_output_width(1, channels_);
     if (a0_.size() > 1 && a0_.size() != channels_) {
-      throw InputError(ErrorLocation{.field = "a0"},
+      throw InputError(ErrorLocation{"", "", "a0"},
                        "expected one value or one per channel (" + std::to_string(channels_) +
                            "), got " + std::to_string(a0_.size()));
     }

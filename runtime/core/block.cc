@@ -56,7 +56,7 @@ int Block::declare_output(std::string name, int width, Feedthrough feedthrough) 
 }
 
 int Block::declare_output(std::string name, int width, std::vector<int> feedthrough_inputs) {
-  outputs_.push_back({std::move(name), width, std::move(feedthrough_inputs)});
+  outputs_.push_back({std::move(name), width, std::move(feedthrough_inputs), {}});
   return static_cast<int>(outputs_.size()) - 1;
 }
 

@@ -30,7 +30,9 @@ TEST(AeroservoLibrary, SchemasAreComplete) {
     EXPECT_FALSE(s.outputs.empty()) << type;
     for (const auto& p : s.params) {
       EXPECT_FALSE(p.doc.empty()) << type << "." << p.name;
-      if (p.kind == ParamKind::kNumber) EXPECT_FALSE(p.unit.empty()) << type << "." << p.name;
+      if (p.kind == ParamKind::kNumber) {
+        EXPECT_FALSE(p.unit.empty()) << type << "." << p.name;
+      }
       if (!required.count(p.name)) {
         EXPECT_TRUE(p.default_value || !p.reference_path.empty()) << type << "." << p.name;
       }

@@ -67,9 +67,15 @@ TEST(DesignBact, ClosedLoopFlutterSpeedReachesThePapersGain) {
     for (std::string cell; std::getline(s, cell, ',');) v.push_back(std::stod(cell));
     ASSERT_EQ(v.size(), 11u);
     const double V = v[0], plunge_open = v[2], plunge_closed = v[3], pitch_open = v[7], pitch_closed = v[8];
-    if (V < vf_closed) EXPECT_LT(pitch_closed, 0.0) << "V = " << V;
-    if (V > vf_open + 1 && V < vf_closed) EXPECT_GT(pitch_open, 0.0);
-    if (V < vf_closed) EXPECT_LT(std::abs(plunge_closed - plunge_open), 0.3 * std::abs(plunge_open)) << "V = " << V;
+    if (V < vf_closed) {
+      EXPECT_LT(pitch_closed, 0.0) << "V = " << V;
+    }
+    if (V > vf_open + 1 && V < vf_closed) {
+      EXPECT_GT(pitch_open, 0.0);
+    }
+    if (V < vf_closed) {
+      EXPECT_LT(std::abs(plunge_closed - plunge_open), 0.3 * std::abs(plunge_open)) << "V = " << V;
+    }
     ++rows;
   }
   EXPECT_EQ(rows, 141);

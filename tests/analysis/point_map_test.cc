@@ -25,7 +25,7 @@ PointResult leibniz(std::size_t i) {
 
 TEST(PointMap, ResultsAreInIndexOrderAndIdenticalForAnyThreadCount) {
   const std::size_t n = 97;
-  const auto one = map_points(n, leibniz, {.threads = 1});
+  const auto one = map_points(n, leibniz, {.threads = 1, .progress = {}});
   ASSERT_EQ(one.size(), n);
   for (std::size_t i = 0; i < n; ++i) {
     EXPECT_EQ(one[i].values[0], static_cast<double>(i));
@@ -33,7 +33,7 @@ TEST(PointMap, ResultsAreInIndexOrderAndIdenticalForAnyThreadCount) {
     EXPECT_LT(std::abs(one[i].values[1] - M_PI / 4), 1.0 / (2 * one[i].values[2] + 1));
   }
   for (int threads : {2, 3, 8}) {
-    const auto many = map_points(n, leibniz, {.threads = threads});
+    const auto many = map_points(n, leibniz, {.threads = threads, .progress = {}});
     for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(many[i].values, one[i].values) << threads << " threads, point " << i;
   }
 }
@@ -43,7 +43,7 @@ TEST(PointMap, AFailingPointKeepsItsErrorAndTheOthersTheirResults) {
     if (i == 2) throw InputError(ErrorLocation{"d.json", "aero", "V"}, "expected a positive speed");
     if (i == 4) throw std::runtime_error("diverged");
     return {{static_cast<double>(i)}, true, ""};
-  }, {.threads = 3});
+  }, {.threads = 3, .progress = {}});
   EXPECT_FALSE(results[2].ok);
   EXPECT_TRUE(results[2].input_error);
   EXPECT_NE(results[2].error.find("block 'aero'"), std::string::npos) << results[2].error;

@@ -40,7 +40,9 @@ void expect_ports_documented(const std::vector<PortDoc>& docs, const std::vector
     EXPECT_TRUE(found) << what << " port '" << port << "' is not in the schema";
   }
   for (std::size_t d = 0; d < docs.size(); ++d) {
-    if (every_doc_used) EXPECT_TRUE(used.count(d)) << what << " port doc '" << docs[d].name << "' matches no declared port";
+    if (every_doc_used) {
+      EXPECT_TRUE(used.count(d)) << what << " port doc '" << docs[d].name << "' matches no declared port";
+    }
     EXPECT_FALSE(docs[d].doc.empty()) << what << " port '" << docs[d].name << "' has no doc";
   }
 }

@@ -195,8 +195,11 @@ TEST(Compiler, WarnsOfABlockWhoseOutputsAreAllUnread) {
                                    {link("c.y", "m.u1"), link("c2.y", "m.u2"), link("m.y", "d.u")},
                                    ordered_json::array()));
   ASSERT_EQ(warnings_about(*none, "d"), 1);
-  for (const auto& w : none->warnings)
-    if (w.find("block 'd'") != std::string::npos) EXPECT_NE(w.find("(y1, y2)"), std::string::npos) << w;
+  for (const auto& w : none->warnings) {
+    if (w.find("block 'd'") != std::string::npos) {
+      EXPECT_NE(w.find("(y1, y2)"), std::string::npos) << w;
+    }
+  }
 }
 
 TEST(Compiler, BlockWithMixedFeedthroughIsEvaluatedAgainAfterItsLaterInputs) {
