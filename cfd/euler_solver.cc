@@ -15,8 +15,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kRowsPerTask = 4;
-constexpr int kFaceGeo = 6;
-constexpr int kWallGroup = 8;  // wall segments per bounding box of the wall-distance search  // per-face viscous geometry: t (2), 1 / d, normal distance, offset (2)
+constexpr int kFaceGeo = 6;  // per-face viscous geometry: t (2), 1 / d, normal distance, offset (2)
+constexpr int kWallGroup = 8;  // wall segments per bounding box of the wall-distance search
 
 inline Prim load(const double* w) { return {w[0], w[1], w[2], w[3]}; }
 inline void store(double* w, const Prim& p) {
@@ -81,6 +81,13 @@ const char* flap_model_name(FlapModel model) {
   }
 }
 
+std::string flap_model_problem(FlowModel model, FlapModel flap) {
+  if (model == FlowModel::euler || flap != FlapModel::transpiration) return {};
+  return std::string("flow model ") + flow_model_name(model) +
+         ": the flap cannot be a transpiration condition on a viscous wall (it has no steady effect under no-slip, "
+         "docs/rans.md); expected moved-surface";
+}
+
 const char* flow_model_name(FlowModel model) {
   switch (model) {
     case FlowModel::rans_sa: return "rans-sa";
@@ -117,12 +124,9 @@ EulerSolver::EulerSolver(OGrid grid, const FlowConditions& flow, const SolverOpt
   }
   // The flap: transpiration turns the flow at the wall, which under no-slip has no speed to
   // turn (2 deg at M 0.3: C_L 0.00001 with rans-sa against 0.147 with Euler; docs/rans.md).
-  if (viscous_ && options_.flap == FlapModel::transpiration)
-    throw std::invalid_argument(std::string("flow model ") + flow_model_name(flow_.model) +
-                                ": the flap cannot be a transpiration condition on a viscous wall (it has no steady "
-                                "effect under no-slip, docs/rans.md); use the moved-surface flap");
+  if (const std::string problem = flap_model_problem(flow_.model, options_.flap); !problem.empty())
+    throw std::invalid_argument(problem);
   moved_flap_ = options_.flap == FlapModel::moved_surface || (options_.flap == FlapModel::by_model && viscous_);
-  if (moved_flap_) check_flap_deformation_spec(flap_spec());
   pool_ = std::make_unique<ThreadPool>(options_.threads);
   make_level(grid_, options_.order);
   while (static_cast<int>(levels_.size()) < options_.multigrid_levels) {
@@ -389,9 +393,11 @@ void EulerSolver::set_level_motion(Level& L, const Motion& m) {
     L.nyj[f] = ny;
     L.vgj[f] = vx * nx + vy * ny;
     if (L.moving_volumes) L.vgj[f] += L.vdef_j[f];
-    if (f < ni && moved_flap_) {  // wall face of the deformed grid: it moves, no transpiration
+    if (f < ni) {
       L.wall_x[f] = xp + rx;
       L.wall_y[f] = -m.h + ry;
+    }
+    if (f < ni && moved_flap_) {  // wall face of the deformed grid: it moves, no transpiration
       double dx, dy;
       rotate(L.wall_dvx[f], L.wall_dvy[f], dx, dy);
       double bx = vx + dx, by = vy + dy;
@@ -408,8 +414,6 @@ void EulerSolver::set_level_motion(Level& L, const Motion& m) {
         L.wall_uy[f] = by;
       }
     } else if (f < ni) {  // wall face: transpiration about the flap hinge
-      L.wall_x[f] = xp + rx;
-      L.wall_y[f] = -m.h + ry;
       double ex = nx, ey = ny, bx = vx, by = vy;
       if (L.on_flap[f]) {
         ex = cd * nx + sd * ny;  // the deflected flap's normal (rotated by -delta)
@@ -1025,14 +1029,9 @@ double EulerSolver::max_deviation_from_freestream() const {
 }
 
 void EulerSolver::current_nodes(std::vector<double>& x, std::vector<double>& y) const {
-  x.resize(grid_.node_x.size());
-  y.resize(grid_.node_y.size());
-  if (moved_flap_) {
-    levels_[0]->deform->nodes(cur_->motion.delta, x.data(), y.data());
-  } else {
-    x = grid_.node_x;
-    y = grid_.node_y;
-  }
+  x = grid_.node_x;
+  y = grid_.node_y;
+  if (moved_flap_) levels_[0]->deform->nodes(cur_->motion.delta, x.data(), y.data());
 }
 
 std::vector<SurfacePoint> EulerSolver::surface_cp() const {

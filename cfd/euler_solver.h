@@ -1,7 +1,7 @@
 // 2-D compressible Euler solver: cell-centred finite volume on the O-grid, Roe flux with
 // MUSCL (van Albada) reconstruction of primitive variables, characteristic far field, slip
-// wall with the flap by transpiration or as a moved surface; LU-SGS in pseudo time (local time steps) for steady states
-// and inside BDF2 dual time stepping for unsteady ones. The grid moves rigidly (pitch about
+// wall with the flap by transpiration or as a moved surface; LU-SGS in pseudo time (local
+// time steps) for steady states and inside BDF2 dual time stepping for unsteady ones. The grid moves rigidly (pitch about
 // a pivot and plunge): normals rotate, areas stay constant and the grid velocity enters the
 // fluxes, so geometric conservation holds exactly. The flap is either a transpiration
 // condition on the fixed wall (Euler's default) or a moved surface (the viscous models): the
@@ -75,6 +75,9 @@ enum class FlapModel {
 // "transpiration" or "moved-surface"; throws std::invalid_argument naming the accepted values.
 FlapModel parse_flap_model(const std::string& name);
 const char* flap_model_name(FlapModel model);
+// The one rule on which flap goes with which model, applied by the solver, the block and the
+// commands: transpiration on a viscous wall is refused. Empty when the pair is accepted.
+std::string flap_model_problem(FlowModel model, FlapModel flap);
 
 // Rigid motion of the grid and flap deflection at one instant (non-dimensional).
 struct Motion {

@@ -226,10 +226,8 @@ cfd::SolverOptions solver_options(const CommonOptions& o) {
     } catch (const std::invalid_argument& e) {
       throw InputError(ErrorLocation{"", "", "--flap"}, e.what());
     }
-    if (s.flap == cfd::FlapModel::transpiration && flow_model(o) != cfd::FlowModel::euler)
-      throw InputError(ErrorLocation{"", "", "--flap"},
-                       "transpiration has no steady effect on the viscous wall of --model " + o.model +
-                           " (docs/rans.md); expected moved-surface, or no --flap");
+    if (const std::string problem = cfd::flap_model_problem(flow_model(o), s.flap); !problem.empty())
+      throw InputError(ErrorLocation{"", "", "--flap"}, problem);
   }
   return s;
 }

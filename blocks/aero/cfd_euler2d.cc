@@ -256,9 +256,8 @@ void CfdEuler2d::read_flow_model(const Params& p) {
     } catch (const std::invalid_argument& e) {
       p.fail("flap", e.what());
     }
-    if (viscous && solver_options_.flap == cfd::FlapModel::transpiration)
-      p.fail("flap", std::string("transpiration has no steady effect on the viscous wall of model ") +
-                         cfd::flow_model_name(flow_.model) + " (docs/rans.md); expected moved-surface or no flap parameter");
+    if (const std::string problem = cfd::flap_model_problem(flow_.model, solver_options_.flap); !problem.empty())
+      p.fail("flap", problem);
   }
 }
 
